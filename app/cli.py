@@ -1,0 +1,119 @@
+"""Command line: `mandelbulb render|view|bench|stress`. Parsing and messages only.
+
+Every user error ends with one line `mandelbulb: error: ...` and exit status 2; no tracebacks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from .params import METHODS, PARAMETERS, Camera, ParameterError, RenderParams, Scene, load_scene, parse_vector
+
+
+class UserError(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):            # one line, not usage + error
+        raise UserError(message)
+
+
+def _flag(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def add_scene_arguments(p: argparse.ArgumentParser) -> None:
+    """The flags shared by render, view and bench: scene, size, method, parameters, camera."""
+    p.add_argument("--scene", default="front", help="built-in scene name or path to a .json scene file")
+    p.add_argument("--width", type=int, help="image width in pixels (scene's default: 960)")
+    p.add_argument("--height", type=int, help="image height in pixels (scene's default: 960)")
+    p.add_argument("--method", choices=METHODS, help="classic: one ray per pixel; accel: the thesis' method")
+    p.add_argument("--shadows", action=argparse.BooleanOptionalAction, default=None,
+                   help="hard shadow of light 1")
+    for spec in PARAMETERS.values():
+        p.add_argument(_flag(spec.name), dest=spec.name, metavar=spec.kind.__name__.upper(),
+                       help=f"{spec.meaning} [{spec.thesis_name}; {spec.low}..{spec.high}, default {spec.default}]")
+    p.add_argument("--eye", help="camera position x,y,z")
+    p.add_argument("--target", help="point looked at x,y,z")
+    p.add_argument("--up", help="up vector x,y,z")
+    p.add_argument("--fov", help="vertical field of view in degrees")
+    p.add_argument("--gpu", type=int, default=0, help="EGL device index of the GPU to render on")
+
+
+def scene_from_args(args) -> Scene:
+    """The scene file, overridden by every flag given."""
+    scene = load_scene(args.scene)
+    params = {spec.name: getattr(scene.params, spec.name) for spec in PARAMETERS.values()}
+    for spec in PARAMETERS.values():
+        value = getattr(args, spec.name, None)
+        if value is not None:
+            params[spec.name] = spec.check(value)
+    cam = scene.camera
+    camera = Camera(eye=parse_vector(args.eye, "eye") if args.eye else cam.eye,
+                    target=parse_vector(args.target, "target") if args.target else cam.target,
+                    up=parse_vector(args.up, "up") if args.up else cam.up,
+                    fov=args.fov if args.fov is not None else cam.fov)
+    return Scene(name=scene.name, camera=camera, lights=scene.lights, params=RenderParams(**params),
+                 method=args.method or scene.method,
+                 shadows=scene.shadows if args.shadows is None else args.shadows,
+                 width=args.width if args.width is not None else scene.width,
+                 height=args.height if args.height is not None else scene.height)
+
+
+def cmd_render(args) -> int:
+    from .gl import describe, headless_context
+    from .images import image_format, write_frame
+    from .renderer import Renderer
+
+    scene = scene_from_args(args)
+    out = Path(args.out) if args.out else Path(f"{scene.name}.png")
+    image_format(out)
+    ctx = headless_context(args.gpu)
+    renderer = Renderer(ctx, scene.width, scene.height)
+    started = time.perf_counter()
+    renderer.render(scene)
+    frame = renderer.read()
+    seconds = time.perf_counter() - started
+    existed = out.exists()
+    write_frame(frame, out, {"mandelbulb:scene": scene.to_json()})
+    print(f"{'replaced' if existed else 'wrote'} {out} ({scene.width}x{scene.height}, {scene.method}"
+          f"{f' {scene.params.block}x{scene.params.block}' if scene.method == 'accel' else ''}, shadows "
+          f"{'on' if scene.shadows else 'off'}, {seconds:.2f} s on {describe(ctx)})")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="mandelbulb", description="Real-time Mandelbulb explorer and renderer.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    r = sub.add_parser("render", help="render a scene headless (EGL) to a PNG or EXR file")
+    add_scene_arguments(r)
+    r.add_argument("--out", help="output .png or .exr (EXR adds channels Z and steps); default SCENE.png")
+    r.set_defaults(func=cmd_render)
+    return parser
+
+
+def main(argv=None) -> int:
+    from .gl import GLError
+    from .images import ImageError
+    from .shaders import ShaderError
+
+    try:
+        args = build_parser().parse_args(argv)
+        return args.func(args)
+    except (UserError, ParameterError, GLError, ImageError) as e:
+        print(f"mandelbulb: error: {e}", file=sys.stderr)
+        return 2
+    except ShaderError as e:
+        print(f"mandelbulb: shader error:\n{e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("mandelbulb: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

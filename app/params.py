@@ -1,0 +1,220 @@
+"""The one declaration of every render parameter, and scene files.
+
+Each parameter is declared once, in `PARAMETERS`, with its thesis name (section 5.5), default,
+range and a one-line meaning. The CLI flags, the README table, validation and the shader
+uniforms all come from this table, so a reader can follow e.g. alpha from `--alpha` to
+`uAlpha` in shaders/march.glsl through this file alone.
+
+A scene (`Scene`) is a camera, three lights and the parameters; scene files are JSON.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+SCENE_DIR = Path(__file__).parent / "scenes"
+METHODS = ("classic", "accel")
+BLOCK_SIZES = (3, 5)
+
+
+class ParameterError(ValueError):
+    """A user-supplied value is unusable; the message is one sentence meant for the user."""
+
+
+@dataclass(frozen=True)
+class Parameter:
+    name: str          # Python / scene-file / CLI name
+    thesis_name: str   # name in the thesis (section 5.5), or ours where it has none
+    kind: type         # int or float
+    default: float
+    low: float
+    high: float
+    meaning: str
+    uniform: str | None = None   # shader uniform that carries it (None: a #define or CPU-side)
+
+    def check(self, value):
+        try:
+            v = self.kind(value)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{self.name} must be a number in [{self.low}, {self.high}], got {value!r}")
+        if self.kind is int and float(value) != v:
+            raise ParameterError(f"{self.name} must be an integer in [{self.low}, {self.high}], got {value!r}")
+        if not (self.low <= v <= self.high) or (isinstance(v, float) and not math.isfinite(v)):
+            raise ParameterError(f"{self.name} must be in [{self.low}, {self.high}], got {value!r}")
+        return v
+
+
+PARAMETERS: dict[str, Parameter] = {p.name: p for p in [
+    Parameter("steps", "FRACTAL_MAX_RAY_STEPS", int, 50, 1, 1000,
+              "maximum ray-march steps (DE evaluations) per view ray; a ray out of steps counts as a miss",
+              "uMaxSteps"),
+    Parameter("iterations", "FRACTAL_MAX_ITERATIONS", int, 10, 1, 64,
+              "iterations of z -> z^p + c inside the distance estimator", "uIterations"),
+    Parameter("alpha", "FRACTAL_EPSILON_ALPHA", float, 0.001, 1e-6, 0.1,
+              "hit threshold per unit distance: a ray stops where DE < alpha * distance from the eye (Eq. 5.4)",
+              "uAlpha"),
+    Parameter("shadow_alpha", "SHADOW_EPSILON_ALPHA", float, 0.05, 1e-6, 0.5,
+              "alpha of the shadow rays, per unit distance from the shaded point", "uShadowAlpha"),
+    Parameter("block", "ACCELERATION_BLOCK_SIZE", int, 3, 3, 5,
+              "side of the acceleration block in pixels (3 or 5); one primary ray per block", None),
+    Parameter("power", "Power", float, 8.0, 2.0, 16.0,
+              "exponent p of the Mandelbulb z -> z^p + c (Listing 2.1)", "uPower"),
+    Parameter("bailout", "Bailout", float, 2.0, 2.0, 64.0,
+              "escape radius of the iteration in the distance estimator", "uBailout"),
+]}
+
+#: Compute work-group of pass 1 (thesis: THREADS_PER_BLOCK_WIDTH x HEIGHT, fastest 8 x 16).
+WORK_GROUP = (8, 16)
+
+
+def bound_radius(power: float) -> float:
+    """Radius of a ball that contains the power-p Mandelbulb (for p > 1).
+
+    If |c| = R > 2^(1/(p-1)) then |z2| >= R^p - R = R (R^(p-1) - 1) > R and by induction
+    |z_n| grows geometrically, so c escapes (|z^p| = |z|^p holds for the bulb's power map, so
+    the Mandelbrot argument carries over unchanged).
+    """
+    return 2.0 ** (1.0 / (power - 1.0))
+
+
+@dataclass
+class RenderParams:
+    steps: int = 50
+    iterations: int = 10
+    alpha: float = 0.001
+    shadow_alpha: float = 0.05
+    block: int = 3
+    power: float = 8.0
+    bailout: float = 2.0
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            setattr(self, f.name, PARAMETERS[f.name].check(getattr(self, f.name)))
+        if self.block not in BLOCK_SIZES:
+            raise ParameterError(f"block must be 3 or 5, got {self.block}")
+
+
+@dataclass
+class Light:
+    position: tuple[float, float, float]
+    color: tuple[float, float, float]
+
+
+def _default_lights():
+    return [Light((2.0, -3.0, 4.0), (1.0, 0.93, 0.8)),      # light1: casts the shadow
+            Light((-4.0, -2.0, 1.0), (0.20, 0.25, 0.35)),  # light2: weak fill
+            Light((0.0, 3.0, -4.0), (0.15, 0.12, 0.09))]  # light3: weak rim
+
+
+@dataclass
+class Camera:
+    eye: tuple[float, float, float] = (0.0, 0.0, 3.0)
+    target: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    up: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    fov: float = 45.0   # vertical field of view, degrees
+
+    def __post_init__(self):
+        for name in ("eye", "target", "up"):
+            setattr(self, name, parse_vector(getattr(self, name), name))
+        try:
+            self.fov = float(self.fov)
+        except (TypeError, ValueError):
+            raise ParameterError(f"fov must be a number of degrees in (0, 179], got {self.fov!r}")
+        if not (0.0 < self.fov <= 179.0):
+            raise ParameterError(f"fov must be in (0, 179] degrees, got {self.fov}")
+        f = np.subtract(self.target, self.eye)
+        if np.linalg.norm(f) == 0.0:
+            raise ParameterError("eye and target must differ")
+        if np.linalg.norm(np.cross(f, self.up)) <= 1e-9 * np.linalg.norm(f) * np.linalg.norm(self.up):
+            raise ParameterError("up must not be parallel to the view direction (target - eye)")
+
+
+@dataclass
+class Scene:
+    name: str = "custom"
+    description: str = ""
+    camera: Camera = field(default_factory=Camera)
+    lights: list[Light] = field(default_factory=_default_lights)
+    params: RenderParams = field(default_factory=RenderParams)
+    method: str = "accel"
+    shadows: bool = True
+    width: int = 960
+    height: int = 960
+
+    def __post_init__(self):
+        if self.method not in METHODS:
+            raise ParameterError(f"method must be one of {', '.join(METHODS)}, got {self.method!r}")
+        for name in ("width", "height"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or isinstance(v, bool) or not (1 <= v <= 16384):
+                raise ParameterError(f"{name} must be an integer in [1, 16384], got {v!r}")
+        if len(self.lights) != 3:
+            raise ParameterError("a scene has exactly 3 lights (light 1 casts the shadow)")
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=2) + "\n"
+
+
+def parse_vector(value, name: str) -> tuple[float, float, float]:
+    """'x,y,z' or a 3-sequence -> tuple of 3 finite floats, else ParameterError naming `name`."""
+    parts = value.split(",") if isinstance(value, str) else value
+    try:
+        v = tuple(float(x) for x in parts)
+    except (TypeError, ValueError):
+        v = ()
+    if len(v) != 3 or not all(math.isfinite(x) for x in v):
+        raise ParameterError(f"{name} must be three finite numbers 'x,y,z', got {value!r}")
+    return v
+
+
+SCENE_KEYS = ("name", "description", "camera", "lights", "params", "method", "shadows", "width", "height")
+
+
+def scene_from_dict(d: dict, name: str = "custom") -> Scene:
+    unknown = sorted(set(d) - set(SCENE_KEYS))
+    if unknown:
+        raise ParameterError(f"scene {name!r}: unknown key {unknown[0]!r} (known: {', '.join(SCENE_KEYS)})")
+    try:
+        cam = Camera(**d.get("camera", {}))
+        lights = [Light(parse_vector(l["position"], "light position"),
+                        parse_vector(l["color"], "light color")) for l in d.get("lights", [])] \
+            or _default_lights()
+        params = RenderParams(**d.get("params", {}))
+        rest = {k: d[k] for k in ("description", "method", "shadows", "width", "height") if k in d}
+        return Scene(name=d.get("name", name), camera=cam, lights=lights, params=params, **rest)
+    except TypeError as e:   # unknown key in a section
+        raise ParameterError(f"scene {name!r}: {e}".replace("__init__() ", ""))
+    except KeyError as e:
+        raise ParameterError(f"scene {name!r}: a light needs {e}")
+
+
+def builtin_scenes() -> list[str]:
+    return sorted(p.stem for p in SCENE_DIR.glob("*.json"))
+
+
+def load_scene(name_or_path: str) -> Scene:
+    """A built-in scene by name (front, broccolis, cave, back) or a scene file by path."""
+    path = Path(name_or_path)
+    if not path.suffix and not path.exists():
+        path = SCENE_DIR / f"{name_or_path}.json"
+        if not path.exists():
+            raise ParameterError(f"unknown scene {name_or_path!r}: built-in scenes are "
+                                 f"{', '.join(builtin_scenes())}, or give a path to a .json scene file")
+    try:
+        d = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise ParameterError(f"scene file {str(path)!r} does not exist")
+    except (OSError, json.JSONDecodeError) as e:
+        raise ParameterError(f"scene file {str(path)!r} is not readable JSON: {e}")
+    if not isinstance(d, dict):
+        raise ParameterError(f"scene file {str(path)!r} must hold a JSON object")
+    return scene_from_dict(d, name=path.stem)

@@ -1,0 +1,310 @@
+"""The renderer: the thesis' passes on a moderngl context it is given (it owns no window).
+
+    classic: pass 2 (march_pass.frag, one ray per pixel from the eye) -> pass 3 (shade_pass.frag)
+    accel:   pass 1 (accel_pass1.comp: one primary ray per B x B block, RayAccelerationData into an
+             SSBO) -> pass 2 (every pixel starts at its ring's riding distance) -> pass 3
+
+Pass 2 writes (t, steps, hit) into an RGBA32F texture, pass 3 the colour into another; both are
+full image size. Large images are drawn in tiles (viewport rectangles, block-aligned) so that no
+single dispatch or draw runs long. Every pass is timed with GL timer queries.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import moderngl
+import numpy as np
+
+from . import camera as cam
+from .de import BOUND_MARGIN
+from .params import PARAMETERS, WORK_GROUP, Scene, bound_radius
+from .riding import THETA_SAFETY, ring_count
+from .shaders import SHADER_DIR, ProgramSource, ShaderError, load
+
+log = logging.getLogger(__name__)
+
+#: Tiles are multiples of 15 pixels (3 and 5 divide it) so acceleration blocks never straddle tiles.
+DEFAULT_TILE = (1920, 1080)
+PASSES = ("pass1", "pass2", "pass3")
+
+
+def accel_dtype(block: int) -> np.dtype:
+    """numpy mirror of `struct RayAccelerationData` in shaders/accel_data.glsl (std430: 4-byte scalars,
+    arrays of scalars at stride 4, struct alignment 4)."""
+    n = ring_count(block)
+    return np.dtype([("riding_distance", "<f4", (n,)), ("riding_steps", "<u4", (n,))])
+
+
+@dataclass
+class Frame:
+    """A rendered image read back to the CPU; row 0 is the top row of the image."""
+    color: np.ndarray   # (H, W, 4) float32, RGB in [0, 1], A = 1 on the bulb, 0 on the background
+    depth: np.ndarray   # (H, W) float32: distance along the unit ray from the eye to the hit; +inf on a miss
+    steps: np.ndarray   # (H, W) float32: march step count (DE evaluations of the view ray)
+    timings_ms: dict[str, float] = field(default_factory=dict)
+    de_evaluations: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def hit(self) -> np.ndarray:
+        return np.isfinite(self.depth)
+
+
+class _Program:
+    """A compiled program with the sources it came from, for hot reload."""
+
+    def __init__(self, ctx, stages: dict[str, str], defines: dict, shader_dir: Path):
+        self.ctx, self.stages, self.defines, self.shader_dir = ctx, stages, defines, shader_dir
+        self.glo = None
+        self.sources: dict[str, ProgramSource] = {}
+        self.mtimes: dict[Path, float] = {}
+        self.compile()
+
+    def compile(self):
+        """Compile from disk; on failure raise ShaderError and keep the previous program."""
+        sources = {stage: load(name, self.defines, self.shader_dir) for stage, name in self.stages.items()}
+        mtimes = {}
+        for s in sources.values():
+            mtimes.update(s.mtimes())
+        try:
+            if "compute_shader" in sources:
+                glo = self.ctx.compute_shader(sources["compute_shader"].text)
+            else:
+                glo = self.ctx.program(vertex_shader=sources["vertex_shader"].text,
+                                       fragment_shader=sources["fragment_shader"].text)
+        except moderngl.Error as e:
+            raise ShaderError(_map_compile_error(str(e), sources, self.shader_dir)) from None
+        finally:
+            self.mtimes = mtimes   # a broken file is not retried until it changes again
+        if self.glo is not None:
+            self.glo.release()
+        self.glo, self.sources = glo, sources
+
+    def changed(self) -> bool:
+        for path, mtime in self.mtimes.items():
+            try:
+                now = path.stat().st_mtime_ns
+            except OSError:
+                now = -1
+            if now != mtime:
+                return True
+        return False
+
+
+def _map_compile_error(message: str, sources: dict[str, ProgramSource], shader_dir: Path) -> str:
+    stage_of = {"vertex_shader": "vertex_shader", "fragment_shader": "fragment_shader",
+                "compute_shader": "compute_shader"}
+    # moderngl names the failing stage in its message; map with that stage's file table
+    for stage in sources:
+        if stage_of[stage].replace("_", " ").split()[0] in message.lower():
+            return sources[stage].map_error(message, shader_dir)
+    return next(iter(sources.values())).map_error(message, shader_dir)
+
+
+class Renderer:
+    def __init__(self, ctx: moderngl.Context, width: int, height: int, *,
+                 shader_dir: Path = SHADER_DIR, count_de_evaluations: bool = False,
+                 tile: tuple[int, int] = DEFAULT_TILE):
+        self.ctx = ctx
+        self.shader_dir = Path(shader_dir)
+        self.count_de = count_de_evaluations
+        self.tile = tile
+        self._programs: dict[tuple, _Program] = {}
+        self._missing_uniforms: set[tuple[str, str]] = set()
+        self._vao: dict[int, moderngl.VertexArray] = {}
+        self._queries = {p: ctx.query(time=True) for p in PASSES}
+        self._counter = ctx.buffer(reserve=4) if self.count_de else None
+        self._accel = None
+        self.width = self.height = 0
+        self.resize(width, height)
+
+    # -- resources -----------------------------------------------------------------------------
+    def resize(self, width: int, height: int) -> None:
+        if (width, height) == (self.width, self.height):
+            return
+        self.release_targets()
+        self.width, self.height = width, height
+        self.march_texture = self.ctx.texture((width, height), 4, dtype="f4")
+        self.color_texture = self.ctx.texture((width, height), 4, dtype="f4")
+        for t in (self.march_texture, self.color_texture):
+            t.filter = (moderngl.NEAREST, moderngl.NEAREST)
+        self.march_fbo = self.ctx.framebuffer([self.march_texture])
+        self.color_fbo = self.ctx.framebuffer([self.color_texture])
+
+    def release_targets(self):
+        for name in ("march_fbo", "color_fbo", "march_texture", "color_texture"):
+            obj = getattr(self, name, None)
+            if obj is not None:
+                obj.release()
+        if self._accel is not None:
+            self._accel.release()
+            self._accel = None
+
+    def release(self):
+        self.release_targets()
+        for p in self._programs.values():
+            p.glo.release()
+        self._programs.clear()
+
+    def _accel_buffer(self, block: int) -> moderngl.Buffer:
+        blocks = math.ceil(self.width / block) * math.ceil(self.height / block)
+        size = blocks * accel_dtype(block).itemsize
+        if self._accel is None or self._accel.size != size:
+            if self._accel is not None:
+                self._accel.release()
+            self._accel = self.ctx.buffer(reserve=size)
+        return self._accel
+
+    # -- programs ------------------------------------------------------------------------------
+    def program(self, stages: dict[str, str], defines: dict) -> _Program:
+        if self.count_de:
+            defines = {**defines, "COUNT_DE_EVALUATIONS": True}
+        key = (tuple(sorted(stages.items())), tuple(sorted(defines.items())))
+        if key not in self._programs:
+            self._programs[key] = _Program(self.ctx, stages, defines, self.shader_dir)
+        return self._programs[key]
+
+    def programs_for(self, scene: Scene) -> dict[str, _Program]:
+        block = scene.params.block
+        accelerated = scene.method == "accel"
+        out = {}
+        if accelerated:
+            out["pass1"] = self.program({"compute_shader": "accel_pass1.comp"}, {
+                "ACCELERATION_BLOCK_SIZE": block, "WORK_GROUP_X": WORK_GROUP[0],
+                "WORK_GROUP_Y": WORK_GROUP[1], "RIDING_THETA_SAFETY": f"{THETA_SAFETY:.6f}"})
+        out["pass2"] = self.program({"vertex_shader": "fullscreen.vert", "fragment_shader": "march_pass.frag"},
+                                    {"ACCELERATED": accelerated,
+                                     "ACCELERATION_BLOCK_SIZE": block if accelerated else None})
+        out["pass3"] = self.program({"vertex_shader": "fullscreen.vert", "fragment_shader": "shade_pass.frag"},
+                                    {"SHADOWS": scene.shadows})
+        return out
+
+    def reload_changed(self) -> list[str]:
+        """Recompile every program whose files changed; returns error texts (old programs kept)."""
+        errors = []
+        for p in self._programs.values():
+            if p.changed():
+                try:
+                    p.compile()
+                except ShaderError as e:
+                    errors.append(str(e))
+        return errors
+
+    # -- uniforms ------------------------------------------------------------------------------
+    def _set(self, prog, name: str, value) -> None:
+        if name not in prog:
+            key = (id(prog), name)
+            if key not in self._missing_uniforms:
+                self._missing_uniforms.add(key)
+                log.debug("uniform %s is not used by this program (optimised away)", name)
+            return
+        u = prog[name]
+        if isinstance(value, np.ndarray):
+            u.write(value.astype("f4" if value.dtype.kind == "f" else "i4").tobytes())
+        else:
+            u.value = value
+
+    def _set_scene_uniforms(self, prog, scene: Scene) -> None:
+        glo = prog.glo
+        c, p = scene.camera, scene.params
+        f, r, u = cam.basis(c.eye, c.target, c.up)
+        tan_half = math.tan(math.radians(c.fov) / 2.0)
+        R = bound_radius(p.power)
+        values = {
+            "uEye": tuple(c.eye), "uForward": tuple(f), "uRight": tuple(r), "uUp": tuple(u),
+            "uTanHalfFov": tan_half, "uImageSize": (self.width, self.height),
+            "uPixelAngle": 2.0 * tan_half / self.height,
+            "uBoundRadius": R, "uFarRadius": min(2.0 * R, p.bailout), "uBoundingRadius": R * BOUND_MARGIN,
+            "uLightPosition": np.array([l.position for l in scene.lights], dtype="f4"),
+            "uLightColor": np.array([l.color for l in scene.lights], dtype="f4"),
+        }
+        for spec in PARAMETERS.values():
+            if spec.uniform:
+                values[spec.uniform] = getattr(p, spec.name)
+        for name, value in values.items():
+            self._set(glo, name, value)
+
+    # -- rendering -----------------------------------------------------------------------------
+    def _tiles(self, block: int):
+        """Block-aligned rectangles (x0, y0, x1, y1) in image pixels (y from the top)."""
+        tw = max(block, self.tile[0] // block * block)
+        th = max(block, self.tile[1] // block * block)
+        for y0 in range(0, self.height, th):
+            for x0 in range(0, self.width, tw):
+                yield x0, y0, min(x0 + tw, self.width), min(y0 + th, self.height)
+
+    def _vertex_array(self, prog: _Program) -> moderngl.VertexArray:
+        key = id(prog.glo)
+        if key not in self._vao:
+            self._vao[key] = self.ctx.vertex_array(prog.glo, [])
+        return self._vao[key]
+
+    def render(self, scene: Scene) -> dict[str, float]:
+        """Run the scene's passes into march_texture and color_texture; returns GPU ms per pass."""
+        progs = self.programs_for(scene)
+        block = scene.params.block
+        self._de_counts = {}
+        elapsed = {name: 0 for name in progs}
+        for name, prog in progs.items():
+            self._set_scene_uniforms(prog, scene)
+            if name != "pass1":
+                self._vertex_array(prog)   # created outside the timer queries
+        blocks_per_row = math.ceil(self.width / block)
+        if "pass1" in progs:
+            self._accel_buffer(block).bind_to_storage_buffer(0)
+            for name in ("pass1", "pass2"):
+                self._set(progs[name].glo, "uBlocksPerRow", blocks_per_row)
+        self._set(progs["pass3"].glo, "uMarch", 0)
+
+        for name, prog in progs.items():
+            if self.count_de:
+                self._counter.write(np.zeros(1, "u4").tobytes())
+                self._counter.bind_to_storage_buffer(1)
+            query = self._queries[name]
+            with query:
+                for x0, y0, x1, y1 in self._tiles(block):
+                    self._run_tile(name, prog, block, x0, y0, x1, y1)
+            elapsed[name] = query.elapsed
+            if self.count_de:
+                self._de_counts[name] = int(np.frombuffer(self._counter.read(), "u4")[0])
+        self.ctx.memory_barrier()
+        self.last_timings_ms = {k: v / 1e6 for k, v in elapsed.items()}
+        return self.last_timings_ms
+
+    def _run_tile(self, name, prog, block, x0, y0, x1, y1):
+        if name == "pass1":
+            bx0, by0 = x0 // block, y0 // block
+            bx1, by1 = math.ceil(x1 / block), math.ceil(y1 / block)
+            self._set(prog.glo, "uBlockOrigin", (bx0, by0))
+            self._set(prog.glo, "uBlockEnd", (bx1, by1))
+            prog.glo.run(math.ceil((bx1 - bx0) / WORK_GROUP[0]), math.ceil((by1 - by0) / WORK_GROUP[1]))
+            return
+        if name == "pass2":
+            self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
+            fbo = self.march_fbo
+        else:
+            self.ctx.memory_barrier(moderngl.TEXTURE_FETCH_BARRIER_BIT | moderngl.FRAMEBUFFER_BARRIER_BIT)
+            self.march_texture.use(0)
+            fbo = self.color_fbo
+        fbo.use()
+        # image rows run top-down, framebuffer rows bottom-up
+        fbo.viewport = (x0, self.height - y1, x1 - x0, y1 - y0)
+        self._vertex_array(prog).render(moderngl.TRIANGLES, vertices=3)
+
+    def read(self) -> Frame:
+        """The last render as numpy arrays, row 0 = top of the image."""
+        def grab(fbo):
+            fbo.viewport = (0, 0, self.width, self.height)
+            a = np.frombuffer(fbo.read(components=4, dtype="f4"), dtype="f4")
+            return a.reshape(self.height, self.width, 4)[::-1]
+        march = grab(self.march_fbo)
+        color = np.ascontiguousarray(grab(self.color_fbo))
+        hit = march[..., 2] > 0.5
+        depth = np.where(hit, march[..., 0], np.inf).astype("f4")
+        return Frame(color=color, depth=np.ascontiguousarray(depth),
+                     steps=np.ascontiguousarray(march[..., 1]),
+                     timings_ms=dict(getattr(self, "last_timings_ms", {})),
+                     de_evaluations=dict(getattr(self, "_de_counts", {})))

@@ -1,0 +1,26 @@
+// RayAccelerationData (Listing 5.1), one record per acceleration block, written by pass 1 and
+// read by pass 2. Ring indices follow Figure 5.2. std430; app/renderer.py's numpy dtype
+// ACCEL_DTYPE must match it (tests/test_accel_layout.py checks it on the GL driver).
+// Requires: ACCELERATION_BLOCK_SIZE (3 or 5).
+
+#if ACCELERATION_BLOCK_SIZE == 3
+#define ACCELERATION_RAY_COUNT 3
+#elif ACCELERATION_BLOCK_SIZE == 5
+#define ACCELERATION_RAY_COUNT 6
+#else
+#error ACCELERATION_BLOCK_SIZE must be 3 or 5
+#endif
+
+struct RayAccelerationData {
+    float ridingDistance[ACCELERATION_RAY_COUNT];  // ray parameter where marching resumes (world units)
+    uint  ridingSteps[ACCELERATION_RAY_COUNT];     // DE evaluations already spent by then
+};
+
+layout(std430, binding = 0) buffer RayAccelerators {
+    RayAccelerationData rayAccelerators[];
+};
+
+uniform int uBlocksPerRow;   // ceil(image width / ACCELERATION_BLOCK_SIZE)
+
+// Figure 5.2: ring index by squared offset dx^2 + dy^2 from the block's centre (0..8).
+const int RING_OF_SQUARED_OFFSET[9] = int[9](0, 1, 2, -1, 3, 4, -1, -1, 5);

@@ -1,0 +1,86 @@
+#version 430
+// Pass 1 of the accelerated method (section 5.1): one primary ray per acceleration block, through
+// the block's centre pixel, marched as in `classic`; on the way, for every ring of secondary rays
+// (Figure 5.2), the riding test of chapter 4 finds how far the ring's worst-placed ray may skip.
+// Blocks at the right and bottom edges may reach outside the image: their centre ray is marched
+// all the same (the camera formula holds for any pixel position).
+
+layout(local_size_x = WORK_GROUP_X, local_size_y = WORK_GROUP_Y) in;
+
+#include "camera.glsl"
+#include "de.glsl"
+#include "march.glsl"
+#include "riding.glsl"
+#include "accel_data.glsl"
+#include "de_counter.glsl"
+
+uniform ivec2 uBlockOrigin;  // first block of the tile being rendered
+uniform ivec2 uBlockEnd;     // one past its last block
+
+void main() {
+    ivec2 block = uBlockOrigin + ivec2(gl_GlobalInvocationID.xy);
+    if (any(greaterThanEqual(block, uBlockEnd))) return;
+
+    const int B = ACCELERATION_BLOCK_SIZE;
+    const int H = B / 2;
+    vec2 centrePixel = vec2(block * B + H) + 0.5;
+    vec2 centrePlane = imagePlane(centrePixel);
+    vec3 dir = rayDirection(centrePlane);
+
+    // worst-placed (largest-angle) ray of each ring, over the whole block
+    float sinTheta[ACCELERATION_RAY_COUNT];
+    for (int q = 0; q < ACCELERATION_RAY_COUNT; q++) sinTheta[q] = 0.0;
+    for (int dy = -H; dy <= H; dy++) {
+        for (int dx = -H; dx <= H; dx++) {
+            int q = RING_OF_SQUARED_OFFSET[dx * dx + dy * dy];
+            vec2 delta = imagePlane(centrePixel + vec2(dx, dy)) - centrePlane;
+            sinTheta[q] = max(sinTheta[q], sinThetaBetween(centrePlane, delta));
+        }
+    }
+    float cosTheta[ACCELERATION_RAY_COUNT];
+    for (int q = 0; q < ACCELERATION_RAY_COUNT; q++) {
+        sinTheta[q] = min(sinTheta[q] * RIDING_THETA_SAFETY, 1.0);
+        cosTheta[q] = sqrt(1.0 - sinTheta[q] * sinTheta[q]);
+    }
+
+    RayAccelerationData rec;
+    bool riding[ACCELERATION_RAY_COUNT];
+    for (int q = 0; q < ACCELERATION_RAY_COUNT; q++) {
+        rec.ridingDistance[q] = 0.0;
+        rec.ridingSteps[q] = 0u;
+        riding[q] = true;
+    }
+
+    float tIn, tOut;
+    if (boundingInterval(uEye, dir, tIn, tOut)) {
+        float t = 0.0, tPrev = 0.0, rPrev = 0.0;
+        int steps = 0;
+        while (steps < uMaxSteps) {
+            float r = DE(uEye + t * dir);
+            steps++;
+            // ring 0 (the primary ray): the state before this evaluation, so that pass 2
+            // repeats it and ends exactly where `classic` ends
+            rec.ridingDistance[0] = t;
+            rec.ridingSteps[0] = uint(steps - 1);
+            for (int q = 1; q < ACCELERATION_RAY_COUNT; q++) {
+                if (!riding[q]) continue;
+                if (steps > 1 && !neckPasses(tPrev, rPrev, t, r, sinTheta[q], cosTheta[q])) {
+                    riding[q] = false;
+                    continue;
+                }
+                float s = farExit(t, r, sinTheta[q], cosTheta[q]);
+                if (s > rec.ridingDistance[q]) {
+                    rec.ridingDistance[q] = s;
+                    rec.ridingSteps[q] = uint(steps);
+                }
+            }
+            if (r < uAlpha * t) break;
+            tPrev = t;
+            rPrev = r;
+            t += r;
+            if (t > tOut) break;
+        }
+    }
+    rayAccelerators[block.y * uBlocksPerRow + block.x] = rec;
+    countDEEvaluations();
+}

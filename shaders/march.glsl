@@ -1,0 +1,34 @@
+// Distance-estimated ray marching (Hart et al.; thesis section 2.2) with the stop criterion of
+// Eq. 5.4: a ray stops where DE < alpha * (distance travelled from its origin).
+// Requires: float DE(vec3).
+
+uniform int   uMaxSteps;        // FRACTAL_MAX_RAY_STEPS
+uniform float uAlpha;           // FRACTAL_EPSILON_ALPHA
+uniform float uBoundingRadius;  // bounding ball for skipping rays: bound radius x margin
+
+// Parameter interval [tIn, tOut] of the ray inside the bounding ball; false if it misses it.
+// A ray that misses the ball cannot hit the bulb and costs no DE evaluation.
+bool boundingInterval(vec3 origin, vec3 dir, out float tIn, out float tOut) {
+    float b = dot(origin, dir);
+    float c = dot(origin, origin) - uBoundingRadius * uBoundingRadius;
+    float disc = b * b - c;
+    if (disc < 0.0) return false;
+    float s = sqrt(disc);
+    tIn = max(0.0, -b - s);
+    tOut = -b + s;
+    return tOut >= 0.0;
+}
+
+// Marches from parameter t, with `steps` DE evaluations already spent, until a hit, tEnd, or
+// maxSteps. On return t and steps describe where it stopped. A ray out of steps misses.
+bool march(vec3 origin, vec3 dir, float tEnd, float alpha, int maxSteps,
+           inout float t, inout int steps) {
+    while (steps < maxSteps) {
+        float d = DE(origin + t * dir);
+        steps++;
+        if (d < alpha * t) return true;
+        t += d;
+        if (t > tEnd) return false;
+    }
+    return false;
+}

@@ -1,0 +1,53 @@
+// Shading (sections 5.2, 5.3): 4-tap gradient normal, three point lights of which light 0
+// casts a hard shadow (SHADOWS), fake ambient occlusion from the step count (Eq. 5.1, 5.2).
+// Requires: DE, march, boundingInterval.
+
+uniform vec3  uLightPosition[3];   // world positions; light 0 casts the shadow
+uniform vec3  uLightColor[3];
+uniform float uShadowAlpha;        // SHADOW_EPSILON_ALPHA
+uniform float uPixelAngle;         // pixel footprint per unit distance: 2 tan(fov/2) / height
+
+// Listing 5.2's 4-tap forward difference; offset e is a pixel's footprint at distance t (no
+// finer detail is resolved there), floored at a few ulps of |p| so the differences stay exact.
+vec3 calculateNormal(vec3 p, float t, vec3 viewDir) {
+    float e = max(t * uPixelAngle, 4.0 * 1.2e-7 * max(1.0, length(p)));
+    float n = DE(p);
+    vec3 grad = vec3(DE(p + vec3(e, 0.0, 0.0)) - n,
+                     DE(p + vec3(0.0, e, 0.0)) - n,
+                     DE(p + vec3(0.0, 0.0, e)) - n);
+    float len = length(grad);
+    return len > 0.0 ? grad / len : -viewDir;   // flat DE (deep inside): face the eye
+}
+
+// 1 where light 0 reaches p, 0 where the fractal is in the way (a hard shadow).
+float shadowCalc(vec3 p, vec3 normal, float hitThreshold) {
+    vec3 toLight = uLightPosition[0] - p;
+    float lightDistance = length(toLight);
+    vec3 dir = toLight / lightDistance;
+    vec3 origin = p + normal * (2.0 * hitThreshold);  // leave the surface's epsilon shell
+    float tIn, tOut;
+    if (!boundingInterval(origin, dir, tIn, tOut)) return 1.0;
+    float t = 0.0;
+    int steps = 0;
+    return march(origin, dir, min(tOut, lightDistance), uShadowAlpha, uMaxSteps, t, steps) ? 0.0 : 1.0;
+}
+
+vec3 background(vec3 dir) {
+    return mix(vec3(0.02, 0.02, 0.03), vec3(0.10, 0.13, 0.20), 0.5 + 0.5 * dir.y);
+}
+
+vec3 shadeHit(vec3 p, vec3 viewDir, float t, int steps) {
+    vec3 normal = calculateNormal(p, t, viewDir);
+    float light[3];
+    for (int k = 0; k < 3; k++) {
+        light[k] = max(dot(normal, normalize(uLightPosition[k] - p)), 0.0);
+    }
+    float shadow = 1.0;
+#ifdef SHADOWS
+    // a surface facing away from light 0 is dark anyway: no shadow ray for it
+    if (light[0] > 0.0) shadow = shadowCalc(p, normal, uAlpha * t);
+#endif
+    float fakeAmbientOcclusion = 1.0 - float(steps) / float(uMaxSteps);      // Eq. 5.1
+    return fakeAmbientOcclusion * (uLightColor[0] * light[0] * shadow       // Eq. 5.2
+                                   + uLightColor[1] * light[1] + uLightColor[2] * light[2]);
+}

@@ -1,0 +1,61 @@
+"""Shared fixtures: one headless GL context for the whole run (EGL, llvmpipe on CI), checked for
+GL errors around every test that uses it; the --regen-golden flag; seeded randomness."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from app.gl import headless_context
+from app.params import Camera, RenderParams, Scene, load_scene
+from app.renderer import Renderer
+
+
+def pytest_addoption(parser):
+    parser.addoption("--regen-golden", action="store_true",
+                     help="rewrite the golden images in captures/golden/ instead of comparing")
+
+
+@pytest.fixture(scope="session")
+def gl_context():
+    ctx = headless_context()
+    yield ctx
+    ctx.release()
+
+
+@pytest.fixture
+def ctx(gl_context):
+    gl_context.error  # clear any stale error
+    yield gl_context
+    assert gl_context.error == "GL_NO_ERROR"
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(12345)
+
+
+@pytest.fixture(autouse=True)
+def _raise_on_numpy_errors():
+    with np.errstate(all="raise"):
+        yield
+
+
+def small_scene(name="front", size=(48, 48), **overrides) -> Scene:
+    """A built-in scene at test size, with overrides for method, shadows and parameters."""
+    scene = load_scene(name)
+    params = {f: getattr(scene.params, f) for f in RenderParams.__dataclass_fields__}
+    params.update({k: overrides.pop(k) for k in list(overrides) if k in params})
+    camera = overrides.pop("camera", scene.camera)
+    return Scene(name=scene.name, camera=camera, lights=scene.lights, params=RenderParams(**params),
+                 method=overrides.pop("method", scene.method), shadows=overrides.pop("shadows", scene.shadows),
+                 width=size[0], height=size[1])
+
+
+def render(ctx, scene: Scene, **kwargs):
+    r = Renderer(ctx, scene.width, scene.height, **kwargs)
+    try:
+        r.render(scene)
+        return r.read()
+    finally:
+        r.release()

@@ -1,0 +1,76 @@
+"""The distance estimator: Listing 2.1's failure modes and their fixes; CPU and GPU agree."""
+
+import numpy as np
+import pytest
+
+from app.de import de, de_listing_2_1
+from app.de_probe import gpu_de
+from app.params import RenderParams, bound_radius
+
+
+def interior_points(rng, power=8.0, n=400):
+    """Points of the set: orbits that stay within the bailout for 30 iterations."""
+    c = rng.uniform(-1.2, 1.2, (20000, 3))
+    inside = de(c, power, iterations=30) <= 0
+    assert inside.sum() > n
+    return c[inside][:n]
+
+
+def test_listing_2_1_overestimates_far_away_and_the_fix_does_not(rng):
+    """Far from the bulb Listing 2.1 returns more than the distance to the origin (a point of the
+    set); the fixed DE stays below the distance to every sampled point of the set."""
+    far = rng.normal(size=(300, 3))
+    far *= (10.0 ** rng.uniform(0.5, 3, 300) / np.linalg.norm(far, axis=1))[:, None]
+    assert (de_listing_2_1(far) > np.linalg.norm(far, axis=1)).any()
+    pts = interior_points(rng)
+    nearest = np.min(np.linalg.norm(far[:, None, :] - pts[None, :, :], axis=2), axis=1)
+    assert (de(far) <= nearest).all()
+
+
+def test_de_is_a_lower_bound_near_the_bulb(rng):
+    """Between the bound radius and 2R (where Listing 2.1's formula applies) the DE does not
+    exceed the distance to sampled points of the set."""
+    pts = interior_points(rng)
+    probe = rng.normal(size=(400, 3))
+    probe *= (rng.uniform(1.15, 2.2, 400) / np.linalg.norm(probe, axis=1))[:, None]
+    nearest = np.min(np.linalg.norm(probe[:, None, :] - pts[None, :, :], axis=2), axis=1)
+    assert (de(probe) <= nearest).all()
+
+
+def test_singular_points_give_finite_values():
+    """Origin (r = 0), polar axis (atan(0, 0)), points inside with 64 iterations (dr overflow)."""
+    pts = np.array([[0, 0, 0], [0, 0, 0.5], [0, 0, -0.9], [0, 0, 1e-30], [1e-20, 0, 0], [0.3, 0.2, 0.1]])
+    with np.errstate(all="ignore"):
+        assert np.isnan(de_listing_2_1(pts[:1])).all()
+    for power in (2.0, 8.0, 16.0, 3.5):
+        for iterations in (1, 10, 64):
+            v = de(pts, power, iterations)
+            assert np.isfinite(v).all()
+            assert v[0] <= 0.0       # the origin is inside the set
+
+
+def test_bound_radius_contains_the_set(rng):
+    for power in (2.0, 3.0, 8.0, 16.0, 5.5):
+        R = bound_radius(power)
+        c = rng.normal(size=(2000, 3))
+        c *= (R * rng.uniform(1.0001, 1.5, 2000) / np.linalg.norm(c, axis=1))[:, None]
+        assert (de(c, power, iterations=40, bailout=64) > 0).all()
+
+
+@pytest.mark.parametrize("params", [RenderParams(), RenderParams(power=3.0, iterations=20, bailout=16.0),
+                                    RenderParams(power=12.5, iterations=4)])
+def test_gpu_de_matches_cpu_de(ctx, rng, params):
+    """shaders/de.glsl and app/de.py agree (float32 GPU vs float64 CPU). Near and inside the set
+    the iteration is chaotic and float32 orbits drift from float64 ones, so values are compared
+    where the point is clearly outside (DE > 0.05) and signs (inside/outside) everywhere."""
+    pts = rng.uniform(-1.6, 1.6, (2000, 3))
+    pts = np.concatenate([pts, [[0, 0, 0], [0, 0, 0.7], [5, 0, 0], [0, 0, 300], [1000, 1, 2]]])
+    want = de(pts, params.power, params.iterations, params.bailout)
+    got = gpu_de(ctx, pts, params)
+    assert np.isfinite(got).all()
+    outside = want > 0.05
+    assert outside.sum() > 500
+    close = np.isclose(got, want, rtol=1e-3, atol=1e-5)
+    assert close[outside].mean() > 0.99
+    assert close[-3:].all()                               # far points: exact bound |p| - R
+    assert np.mean(np.sign(got) == np.sign(want)) > 0.99
