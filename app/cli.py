@@ -6,6 +6,7 @@ Every user error ends with one line `mandelbulb: error: ...` and exit status 2; 
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 import time
 from pathlib import Path
@@ -93,6 +94,14 @@ def build_parser() -> argparse.ArgumentParser:
     add_scene_arguments(r)
     r.add_argument("--out", help="output .png or .exr (EXR adds channels Z and steps); default SCENE.png")
     r.set_defaults(func=cmd_render)
+    # the other subcommands live in their own modules: add_arguments(parser) and run(args) -> int
+    for name, module, text in (("view", "viewer", "open a live window (glfw) on a scene"),
+                               ("bench", "bench", "benchmark run time against error (Table 6.1 and more)"),
+                               ("stress", "stress", "stress-test numerical stability on the GPU")):
+        mod = importlib.import_module(f"app.{module}")
+        p = sub.add_parser(name, help=text, description=(mod.__doc__ or text).strip().splitlines()[0])
+        mod.add_arguments(p)
+        p.set_defaults(func=mod.run)
     return parser
 
 

@@ -218,3 +218,12 @@ def load_scene(name_or_path: str) -> Scene:
     if not isinstance(d, dict):
         raise ParameterError(f"scene file {str(path)!r} must hold a JSON object")
     return scene_from_dict(d, name=path.stem)
+
+
+def parameter_table_markdown() -> str:
+    """The README's parameter table, generated from PARAMETERS (tests/test_docs.py keeps them in sync)."""
+    rows = ["| flag | thesis name | default | range | meaning |", "|---|---|---|---|---|"]
+    for p in PARAMETERS.values():
+        rows.append(f"| `--{p.name.replace('_', '-')}` | {p.thesis_name} | {p.default} | {p.low} .. {p.high} "
+                    f"| {p.meaning} |")
+    return "\n".join(rows)

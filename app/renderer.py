@@ -107,8 +107,10 @@ def _map_compile_error(message: str, sources: dict[str, ProgramSource], shader_d
 class Renderer:
     def __init__(self, ctx: moderngl.Context, width: int, height: int, *,
                  shader_dir: Path = SHADER_DIR, count_de_evaluations: bool = False,
-                 tile: tuple[int, int] = DEFAULT_TILE):
+                 tile: tuple[int, int] = DEFAULT_TILE, extra_defines: dict | None = None):
+        """extra_defines go into every program (e.g. DISABLE_BOUNDING_SKIP for a benchmark)."""
         self.ctx = ctx
+        self.extra_defines = dict(extra_defines or {})
         self.shader_dir = Path(shader_dir)
         self.count_de = count_de_evaluations
         self.tile = tile
@@ -160,8 +162,9 @@ class Renderer:
 
     # -- programs ------------------------------------------------------------------------------
     def program(self, stages: dict[str, str], defines: dict) -> _Program:
+        defines = {**defines, **self.extra_defines}
         if self.count_de:
-            defines = {**defines, "COUNT_DE_EVALUATIONS": True}
+            defines["COUNT_DE_EVALUATIONS"] = True
         key = (tuple(sorted(stages.items())), tuple(sorted(defines.items())))
         if key not in self._programs:
             self._programs[key] = _Program(self.ctx, stages, defines, self.shader_dir)

@@ -8,9 +8,15 @@ uniform float uBoundingRadius;  // bounding ball for skipping rays: bound radius
 
 // Parameter interval [tIn, tOut] of the ray inside the bounding ball; false if it misses it.
 // A ray that misses the ball cannot hit the bulb and costs no DE evaluation.
+// DISABLE_BOUNDING_SKIP (benchmarks only) keeps every ray, bounded by a far ball of 1000 R.
 bool boundingInterval(vec3 origin, vec3 dir, out float tIn, out float tOut) {
+#ifdef DISABLE_BOUNDING_SKIP
+    float radius = 1000.0 * uBoundingRadius;
+#else
+    float radius = uBoundingRadius;
+#endif
     float b = dot(origin, dir);
-    float c = dot(origin, origin) - uBoundingRadius * uBoundingRadius;
+    float c = dot(origin, origin) - radius * radius;
     float disc = b * b - c;
     if (disc < 0.0) return false;
     float s = sqrt(disc);

@@ -45,7 +45,12 @@ vec3 shadeHit(vec3 p, vec3 viewDir, float t, int steps) {
     float shadow = 1.0;
 #ifdef SHADOWS
     // a surface facing away from light 0 is dark anyway: no shadow ray for it
+    // (DISABLE_SHADOW_SKIP, benchmarks only, marches it all the same)
+#ifdef DISABLE_SHADOW_SKIP
+    shadow = shadowCalc(p, normal, uAlpha * t);
+#else
     if (light[0] > 0.0) shadow = shadowCalc(p, normal, uAlpha * t);
+#endif
 #endif
     float fakeAmbientOcclusion = 1.0 - float(steps) / float(uMaxSteps);      // Eq. 5.1
     return fakeAmbientOcclusion * (uLightColor[0] * light[0] * shadow       // Eq. 5.2

@@ -1,0 +1,11 @@
+"""`mandelbulb bench`: placeholder until its issue lands (see `issues`)."""
+
+from .cli import UserError
+
+
+def add_arguments(parser):
+    pass
+
+
+def run(args) -> int:
+    raise UserError("`bench` is not built yet")
