@@ -146,10 +146,16 @@ class Renderer:
             self._accel = None
 
     def release(self):
+        """Free every GL object this renderer made (the context stays the caller's)."""
         self.release_targets()
+        for vao in self._vao.values():
+            vao.release()
+        self._vao.clear()
         for p in self._programs.values():
             p.glo.release()
         self._programs.clear()
+        if self._counter is not None:
+            self._counter.release()
 
     def _accel_buffer(self, block: int) -> moderngl.Buffer:
         blocks = math.ceil(self.width / block) * math.ceil(self.height / block)
@@ -239,6 +245,11 @@ class Renderer:
             for x0 in range(0, self.width, tw):
                 yield x0, y0, min(x0 + tw, self.width), min(y0 + th, self.height)
 
+    def _default_framebuffer(self) -> moderngl.Framebuffer:
+        if not hasattr(self, "_framebuffer0"):
+            self._framebuffer0 = self.ctx.detect_framebuffer(0)
+        return self._framebuffer0
+
     def _vertex_array(self, prog: _Program) -> moderngl.VertexArray:
         key = id(prog.glo)
         if key not in self._vao:
@@ -249,6 +260,7 @@ class Renderer:
         """Run the scene's passes into march_texture and color_texture; returns GPU ms per pass."""
         progs = self.programs_for(scene)
         block = scene.params.block
+        previous_fbo = self.ctx.fbo or self._default_framebuffer()
         self._de_counts = {}
         elapsed = {name: 0 for name in progs}
         for name, prog in progs.items():
@@ -274,6 +286,7 @@ class Renderer:
             if self.count_de:
                 self._de_counts[name] = int(np.frombuffer(self._counter.read(), "u4")[0])
         self.ctx.memory_barrier()
+        previous_fbo.use()     # leave the caller's framebuffer bound (and ours free to release)
         self.last_timings_ms = {k: v / 1e6 for k, v in elapsed.items()}
         return self.last_timings_ms
 

@@ -15,6 +15,8 @@ from pathlib import Path
 SHADER_DIR = Path(__file__).resolve().parent.parent / "shaders"
 
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
+# an include inside a skipped #if block takes its #line resync with it: resync after these too
+_CONDITIONAL_END = re.compile(r"^\s*#\s*(endif|else|elif)\b")
 # Mesa: "0:12(5): error: ...", NVIDIA: "0(12) : error C0000: ..."
 _ERROR_LOCATIONS = (re.compile(r"^\s*(?:ERROR:\s*)?(\d+):(\d+)\(\d+\):\s*(.*)$"),
                     re.compile(r"^\s*(?:ERROR:\s*)?(\d+)\((\d+)\)\s*:\s*(.*)$"),
@@ -98,6 +100,8 @@ def _expand(path: Path, shader_dir: Path, src: ProgramSource, stack: tuple[Path,
         if m:
             out.append(_expand(shader_dir / m.group(1), shader_dir, src, (*stack, path)))
             out.append(f"#line {number + 1} {file_id}")
+        elif _CONDITIONAL_END.match(line):
+            out += [line, f"#line {number + 1} {file_id}"]
         else:
             out.append(line)
     if stack:  # an included file: its first line is line 1 of its own id

@@ -1,0 +1,61 @@
+"""Shader loading: includes nest, cycles are errors, compile errors name shaders/FILE:LINE."""
+
+import shutil
+
+import pytest
+
+from app.renderer import Renderer
+from app.shaders import SHADER_DIR, ShaderError, load
+from conftest import small_scene
+
+
+@pytest.fixture
+def shader_copy(tmp_path):
+    root = tmp_path / "shaders"
+    shutil.copytree(SHADER_DIR, root)
+    return root
+
+
+def test_includes_nest_and_record_files():
+    src = load("accel_pass1.comp", {"ACCELERATION_BLOCK_SIZE": 3, "WORK_GROUP_X": 8, "WORK_GROUP_Y": 16,
+                                    "RIDING_THETA_SAFETY": 1.001})
+    names = [p.name for p in src.files]
+    assert names[0] == "accel_pass1.comp"
+    assert {"camera.glsl", "de.glsl", "march.glsl", "riding.glsl", "accel_data.glsl"} <= set(names)
+    assert src.text.splitlines()[0] == "#version 430"
+    assert "#define ACCELERATION_BLOCK_SIZE 3" in src.text
+    assert "#include" not in "\n".join(l for l in src.text.splitlines() if not l.lstrip().startswith("//"))
+
+
+def test_include_cycle_is_an_error(shader_copy):
+    (shader_copy / "a.glsl").write_text('#include "b.glsl"\n')
+    (shader_copy / "b.glsl").write_text('#include "a.glsl"\n')
+    (shader_copy / "top.frag").write_text('#version 430\n#include "a.glsl"\nvoid main() {}\n')
+    with pytest.raises(ShaderError, match="include cycle"):
+        load("top.frag", shader_dir=shader_copy)
+
+
+def test_missing_include_names_the_includer(shader_copy):
+    (shader_copy / "top.frag").write_text('#version 430\n#include "nope.glsl"\nvoid main() {}\n')
+    with pytest.raises(ShaderError, match=r"shaders/top.frag: cannot read included file shaders/nope.glsl"):
+        load("top.frag", shader_dir=shader_copy)
+
+
+@pytest.mark.parametrize("file,line_no", [("de.glsl", 30), ("shade.glsl", 14), ("march_pass.frag", 20)])
+def test_compile_error_reports_file_and_line(ctx, shader_copy, file, line_no):
+    """A syntax error on a known line of an included file is reported as shaders/FILE:LINE."""
+    path = shader_copy / file
+    lines = path.read_text().split("\n")
+    lines[line_no - 1] = "    this is not glsl;"
+    path.write_text("\n".join(lines))
+    renderer = Renderer(ctx, 8, 8, shader_dir=shader_copy)
+    with pytest.raises(ShaderError) as e:
+        renderer.render(small_scene("front", (8, 8), method="classic"))
+    assert f"shaders/{file}:{line_no}:" in str(e.value)
+    renderer.release()
+
+
+def test_defines_compile_features_out():
+    plain = load("shade_pass.frag", {"SHADOWS": False}).text
+    shadowed = load("shade_pass.frag", {"SHADOWS": True}).text
+    assert "#define SHADOWS" in shadowed and "#define SHADOWS" not in plain
