@@ -76,7 +76,12 @@ def cmd_render(args) -> int:
     ctx = headless_context(args.gpu)
     renderer = Renderer(ctx, scene.width, scene.height)
     started = time.perf_counter()
-    renderer.render(scene)
+    several_tiles = len(list(renderer.tiles(scene.params.block))) > 1
+    show = (lambda f: print(f"\rrendering {100 * f:3.0f}%", end="", file=sys.stderr, flush=True)) \
+        if several_tiles and sys.stderr.isatty() else None
+    renderer.render(scene, progress=show)
+    if show:
+        print(file=sys.stderr)
     frame = renderer.read()
     seconds = time.perf_counter() - started
     existed = out.exists()

@@ -35,6 +35,8 @@ def headless_context(device_index: int = 0) -> moderngl.Context:
                                       device_index=device_index)
     except Exception as e:  # glcontext raises plain Exceptions with driver text
         text = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        if "device index" in text.lower():
+            raise GLError(f"there is no GPU {device_index} for EGL ({text}).")
         if "require" in text.lower() or "version" in text.lower():
             raise GLError(f"OpenGL 4.3 is required (compute shaders), but EGL could not create such a "
                           f"context on GPU {device_index}: {text}.")

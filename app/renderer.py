@@ -237,7 +237,7 @@ class Renderer:
             self._set(glo, name, value)
 
     # -- rendering -----------------------------------------------------------------------------
-    def _tiles(self, block: int):
+    def tiles(self, block: int):
         """Block-aligned rectangles (x0, y0, x1, y1) in image pixels (y from the top)."""
         tw = max(block, self.tile[0] // block * block)
         th = max(block, self.tile[1] // block * block)
@@ -256,8 +256,12 @@ class Renderer:
             self._vao[key] = self.ctx.vertex_array(prog.glo, [])
         return self._vao[key]
 
-    def render(self, scene: Scene) -> dict[str, float]:
-        """Run the scene's passes into march_texture and color_texture; returns GPU ms per pass."""
+    def render(self, scene: Scene, progress=None) -> dict[str, float]:
+        """Run the scene's passes into march_texture and color_texture; returns GPU ms per pass.
+
+        progress, if given, is called with the fraction done after each tile of each pass (it
+        waits for the GPU, so pass it only for long renders).
+        """
         progs = self.programs_for(scene)
         block = scene.params.block
         previous_fbo = self.ctx.fbo or self._default_framebuffer()
@@ -274,14 +278,20 @@ class Renderer:
                 self._set(progs[name].glo, "uBlocksPerRow", blocks_per_row)
         self._set(progs["pass3"].glo, "uMarch", 0)
 
+        tiles = list(self.tiles(block))
+        work, done = len(tiles) * len(progs), 0
         for name, prog in progs.items():
             if self.count_de:
                 self._counter.write(np.zeros(1, "u4").tobytes())
                 self._counter.bind_to_storage_buffer(1)
             query = self._queries[name]
             with query:
-                for x0, y0, x1, y1 in self._tiles(block):
+                for x0, y0, x1, y1 in tiles:
                     self._run_tile(name, prog, block, x0, y0, x1, y1)
+                    done += 1
+                    if progress is not None:
+                        self.ctx.finish()
+                        progress(done / work)
             elapsed[name] = query.elapsed
             if self.count_de:
                 self._de_counts[name] = int(np.frombuffer(self._counter.read(), "u4")[0])
