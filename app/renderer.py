@@ -59,6 +59,7 @@ class _Program:
     def __init__(self, ctx, stages: dict[str, str], defines: dict, shader_dir: Path):
         self.ctx, self.stages, self.defines, self.shader_dir = ctx, stages, defines, shader_dir
         self.glo = None
+        self._vao = None
         self.sources: dict[str, ProgramSource] = {}
         self.mtimes: dict[Path, float] = {}
         self.compile()
@@ -79,9 +80,20 @@ class _Program:
             raise ShaderError(_map_compile_error(str(e), sources, self.shader_dir)) from None
         finally:
             self.mtimes = mtimes   # a broken file is not retried until it changes again
-        if self.glo is not None:
-            self.glo.release()
+        self.release()
         self.glo, self.sources = glo, sources
+
+    def vertex_array(self) -> moderngl.VertexArray:
+        """The program's full-screen draw: 3 vertices, no buffers (positions from gl_VertexID)."""
+        if self._vao is None:
+            self._vao = self.ctx.vertex_array(self.glo, [])
+        return self._vao
+
+    def release(self):
+        for obj in (self._vao, self.glo):
+            if obj is not None:
+                obj.release()
+        self._vao = self.glo = None
 
     def changed(self) -> bool:
         for path, mtime in self.mtimes.items():
@@ -116,7 +128,6 @@ class Renderer:
         self.tile = tile
         self._programs: dict[tuple, _Program] = {}
         self._missing_uniforms: set[tuple[str, str]] = set()
-        self._vao: dict[int, moderngl.VertexArray] = {}
         self._queries = {p: ctx.query(time=True) for p in PASSES}
         self._counter = ctx.buffer(reserve=4) if self.count_de else None
         self._accel = None
@@ -148,11 +159,8 @@ class Renderer:
     def release(self):
         """Free every GL object this renderer made (the context stays the caller's)."""
         self.release_targets()
-        for vao in self._vao.values():
-            vao.release()
-        self._vao.clear()
         for p in self._programs.values():
-            p.glo.release()
+            p.release()
         self._programs.clear()
         if self._counter is not None:
             self._counter.release()
@@ -250,12 +258,6 @@ class Renderer:
             self._framebuffer0 = self.ctx.detect_framebuffer(0)
         return self._framebuffer0
 
-    def _vertex_array(self, prog: _Program) -> moderngl.VertexArray:
-        key = id(prog.glo)
-        if key not in self._vao:
-            self._vao[key] = self.ctx.vertex_array(prog.glo, [])
-        return self._vao[key]
-
     def render(self, scene: Scene, progress=None) -> dict[str, float]:
         """Run the scene's passes into march_texture and color_texture; returns GPU ms per pass.
 
@@ -270,7 +272,7 @@ class Renderer:
         for name, prog in progs.items():
             self._set_scene_uniforms(prog, scene)
             if name != "pass1":
-                self._vertex_array(prog)   # created outside the timer queries
+                prog.vertex_array()   # created outside the timer queries
         blocks_per_row = math.ceil(self.width / block)
         if "pass1" in progs:
             self._accel_buffer(block).bind_to_storage_buffer(0)
@@ -318,7 +320,7 @@ class Renderer:
         fbo.use()
         # image rows run top-down, framebuffer rows bottom-up
         fbo.viewport = (x0, self.height - y1, x1 - x0, y1 - y0)
-        self._vertex_array(prog).render(moderngl.TRIANGLES, vertices=3)
+        prog.vertex_array().render(moderngl.TRIANGLES, vertices=3)
 
     def read(self) -> Frame:
         """The last render as numpy arrays, row 0 = top of the image."""
