@@ -1,9 +1,11 @@
 """GLSL sources from shaders/: includes, #defines, compile errors as `shaders/FILE:LINE: message`.
 
 `#include "name.glsl"` is resolved relative to the shader directory, nests, and a cycle is an
-error. Every included chunk is preceded by `#line N ID` with an integer file id (Mesa rejects
-file names in #line), so the driver's error locations map back to the file that holds the line.
-Defines are inserted after `#version` and are part of a program's cache key (`ProgramSource.key`).
+error. The expanded text carries no `#line` directives: every line of it is mapped back to
+(file, line) here, and the driver's line numbers (of the expanded text) are translated with that
+map. `#line N ID` would be the textbook way, but Mesa reports semantic errors (an undeclared name)
+with source number 0 whatever the last `#line` said, so only the line number is reliable.
+Defines are inserted after `#version` and are part of a program's cache key.
 """
 
 from __future__ import annotations
@@ -15,8 +17,6 @@ from pathlib import Path
 SHADER_DIR = Path(__file__).resolve().parent.parent / "shaders"
 
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
-# an include inside a skipped #if block takes its #line resync with it: resync after these too
-_CONDITIONAL_END = re.compile(r"^\s*#\s*(endif|else|elif)\b")
 # Mesa: "0:12(5): error: ...", NVIDIA: "0(12) : error C0000: ..."
 _ERROR_LOCATIONS = (re.compile(r"^\s*(?:ERROR:\s*)?(\d+):(\d+)\(\d+\):\s*(.*)$"),
                     re.compile(r"^\s*(?:ERROR:\s*)?(\d+)\((\d+)\)\s*:\s*(.*)$"),
@@ -31,7 +31,8 @@ class ShaderError(RuntimeError):
 class ProgramSource:
     """One stage's source with its included files, as sent to the driver."""
     text: str
-    files: list[Path] = field(default_factory=list)   # index = #line file id
+    files: list[Path] = field(default_factory=list)            # every file read, the top one first
+    origin: list[tuple[Path | None, int]] = field(default_factory=list)   # text line i+1 -> (file, line)
 
     def mtimes(self) -> dict[Path, float]:
         out = {}
@@ -48,9 +49,10 @@ class ProgramSource:
         for raw in driver_message.strip().splitlines():
             for pattern in _ERROR_LOCATIONS:
                 m = pattern.match(raw)
-                if m and int(m.group(1)) < len(self.files):
-                    lines.append(f"{_display(self.files[int(m.group(1))], shader_dir)}:{m.group(2)}: "
-                                 f"{m.group(3).strip()}")
+                if m and 1 <= int(m.group(2)) <= len(self.origin):
+                    path, line = self.origin[int(m.group(2)) - 1]
+                    where = _display(path, shader_dir) if path else "(defines)"
+                    lines.append(f"{where}:{line}: {m.group(3).strip()}")
                     break
             else:
                 text = raw.strip()
@@ -71,17 +73,19 @@ def load(name: str, defines: dict[str, object] | None = None, shader_dir: Path =
     """Read shaders/NAME, resolve includes, insert defines after #version."""
     shader_dir = Path(shader_dir)
     src = ProgramSource(text="")
-    body = _expand(shader_dir / name, shader_dir, src, stack=())
-    lines = body.split("\n")
-    if not lines or not lines[0].startswith("#version"):
+    lines: list[tuple[str, Path | None, int]] = []
+    _expand(shader_dir / name, shader_dir, src, (), lines)
+    if not lines or not lines[0][0].startswith("#version"):
         raise ShaderError(f"{_display(shader_dir / name, shader_dir)}:1: the first line must be #version")
-    define_lines = [f"#define {k} {'' if v is True else v}".rstrip()
+    define_lines = [(f"#define {k} {'' if v is True else v}".rstrip(), None, 0)
                     for k, v in sorted((defines or {}).items()) if v is not False and v is not None]
-    src.text = "\n".join([lines[0], *define_lines, "#line 2 0", *lines[1:]])
+    lines = [lines[0], *define_lines, *lines[1:]]
+    src.text = "\n".join(text for text, _, _ in lines)
+    src.origin = [(path, number) for _, path, number in lines]
     return src
 
 
-def _expand(path: Path, shader_dir: Path, src: ProgramSource, stack: tuple[Path, ...]) -> str:
+def _expand(path: Path, shader_dir: Path, src: ProgramSource, stack: tuple[Path, ...], out: list) -> None:
     path = path.resolve()
     if path in stack:
         chain = " -> ".join(_display(p, shader_dir) for p in (*stack, path))
@@ -93,17 +97,9 @@ def _expand(path: Path, shader_dir: Path, src: ProgramSource, stack: tuple[Path,
         raise ShaderError(f"{where}: cannot read included file {_display(path, shader_dir)}")
     if path not in src.files:
         src.files.append(path)
-    file_id = src.files.index(path)
-    out = []
     for number, line in enumerate(text.split("\n"), start=1):
         m = _INCLUDE.match(line)
         if m:
-            out.append(_expand(shader_dir / m.group(1), shader_dir, src, (*stack, path)))
-            out.append(f"#line {number + 1} {file_id}")
-        elif _CONDITIONAL_END.match(line):
-            out += [line, f"#line {number + 1} {file_id}"]
+            _expand(shader_dir / m.group(1), shader_dir, src, (*stack, path), out)
         else:
-            out.append(line)
-    if stack:  # an included file: its first line is line 1 of its own id
-        out.insert(0, f"#line 1 {file_id}")
-    return "\n".join(out)
+            out.append((line, path, number))

@@ -2,6 +2,8 @@
 
 import shutil
 
+import numpy as np
+
 import pytest
 
 from app.renderer import Renderer
@@ -59,3 +61,38 @@ def test_defines_compile_features_out():
     plain = load("shade_pass.frag", {"SHADOWS": False}).text
     shadowed = load("shade_pass.frag", {"SHADOWS": True}).text
     assert "#define SHADOWS" in shadowed and "#define SHADOWS" not in plain
+
+
+def _touch_later(path):
+    """Make sure the mtime changes even on coarse clocks."""
+    import os
+    st = path.stat()
+    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns + 10_000_000))
+
+
+def test_reload_keeps_last_good_program_and_resumes(ctx, shader_copy):
+    """Breaking an included file: reload reports FILE:LINE and the old program keeps rendering;
+    fixing it: reload succeeds and the change is used."""
+    scene = small_scene("front", (16, 16), method="accel", shadows=False)
+    renderer = Renderer(ctx, 16, 16, shader_dir=shader_copy)
+    renderer.render(scene)
+    before = renderer.read().color
+    shade = shader_copy / "shade.glsl"
+    good = shade.read_text()
+    shade.write_text(good.replace("vec3 background(vec3 dir) {", "vec3 background(vec3 dir) {\n    oops;"))
+    _touch_later(shade)
+    errors = renderer.reload_changed()
+    assert len(errors) == 1 and "shaders/shade.glsl:" in errors[0]
+    line = int(errors[0].split("shaders/shade.glsl:")[1].split(":")[0])
+    assert shade.read_text().split("\n")[line - 1].strip() == "oops;"
+    renderer.render(scene)
+    np.testing.assert_array_equal(renderer.read().color, before)      # last good program still runs
+    assert renderer.reload_changed() == []                             # not retried until it changes
+    shade.write_text(good.replace("return mix(vec3(0.02, 0.02, 0.03), vec3(0.10, 0.13, 0.20), 0.5 + 0.5 * dir.y);",
+                                  "return vec3(1.0, 0.0, 0.0);"))
+    _touch_later(shade)
+    assert renderer.reload_changed() == []
+    renderer.render(scene)
+    after = renderer.read()
+    assert (after.color[~after.hit][:, :3] == [1.0, 0.0, 0.0]).all()   # the new background is used
+    renderer.release()
