@@ -1,0 +1,474 @@
+"""The live viewer in a real glfw window (Xvfb + llvmpipe), driven through its event handlers.
+
+Windows are 64 x 64 (llvmpipe is slow). Motion uses a frozen clock that the tests advance, so every
+Eq. 5.3 step has a known frame time. Without DISPLAY the module starts its own Xvfb; without Xvfb
+the tests fail (they are not skipped) and say what to install.
+"""
+
+import json
+import math
+import os
+import re
+import select
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import glfw
+import numpy as np
+import pytest
+
+from app import camera as cam
+from app import cli
+from app.de import de, march
+from app.de_probe import gpu_de
+from app.images import read_image
+from app.navigation import MIN_DE, SPEED_RANGE, orbit
+from app.params import RenderParams, load_scene, scene_from_dict
+from app.renderer import Renderer
+from app.shaders import SHADER_DIR
+from app.viewer import POLL_INTERVAL_S, Viewer, bindings_markdown
+
+SIZE = 64
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def display():
+    """An X display: the caller's DISPLAY, else an Xvfb started here."""
+    if os.environ.get("DISPLAY"):
+        yield os.environ["DISPLAY"]
+        return
+    xvfb = shutil.which("Xvfb")
+    if xvfb is None:
+        pytest.fail("the viewer tests open a real window and need an X server: set DISPLAY or install "
+                    "Debian's xvfb (apt-get install xvfb)")
+    read_fd, write_fd = os.pipe()
+    proc = subprocess.Popen([xvfb, "-displayfd", str(write_fd), "-screen", "0", "320x240x24", "-nolisten", "tcp"],
+                            pass_fds=(write_fd,), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    os.close(write_fd)
+    number = b""
+    deadline = time.monotonic() + 15
+    while not number.endswith(b"\n") and time.monotonic() < deadline:   # written once it accepts clients
+        if select.select([read_fd], [], [], 0.5)[0]:
+            chunk = os.read(read_fd, 16)
+            if not chunk:
+                break
+            number += chunk
+    os.close(read_fd)
+    if not number.strip().isdigit():
+        proc.kill()
+        pytest.fail(f"Xvfb did not start: {proc.communicate()[1].decode(errors='replace').strip()[-300:]}")
+    os.environ["DISPLAY"] = f":{number.decode().strip()}"
+    try:
+        yield os.environ["DISPLAY"]
+    finally:
+        del os.environ["DISPLAY"]
+        proc.terminate()
+        proc.wait(timeout=10)
+
+
+@pytest.fixture
+def window_gl(display, gl_context):
+    """glvnd allows one current context per thread across EGL and GLX: the session's EGL context
+    (conftest) is released while a window's GLX context is current, and made current again after."""
+    gl_context.__exit__(None, None, None)
+    yield
+    gl_context.__enter__()
+
+
+class FrozenClock:
+    def __init__(self):
+        self.t = 100.0
+
+    def __call__(self):
+        return self.t
+
+
+@pytest.fixture
+def open_viewer(window_gl, tmp_path):
+    opened = []
+
+    def open_(*argv, **kwargs):
+        args = cli.build_parser().parse_args(["view", "--width", str(SIZE), "--height", str(SIZE), *argv])
+        kwargs.setdefault("captures_dir", tmp_path / "captures")
+        kwargs.setdefault("clock", FrozenClock())
+        viewer = Viewer(cli.scene_from_args(args), **kwargs)
+        opened.append(viewer)
+        assert viewer.frame()
+        return viewer
+
+    yield open_
+    for viewer in opened:
+        viewer.close()
+
+
+def press(viewer, key, mods=0):
+    viewer.on_key(key, glfw.PRESS, mods)
+    viewer.on_key(key, glfw.RELEASE, mods)
+
+
+def hold(viewer, key, seconds):
+    """Hold a key for `seconds` of the frozen clock, no frame in between (the motion is integrated at release)."""
+    viewer.on_key(key, glfw.PRESS, 0)
+    viewer.clock.t += seconds
+    viewer.on_key(key, glfw.RELEASE, 0)
+
+
+def shown(viewer):
+    return viewer.renderer.read()
+
+
+def step_until(viewer, condition, limit_s=2.0):
+    """Run the real loop (glfw waits, file polls) until condition(); returns the seconds it took."""
+    started = time.monotonic()
+    while not condition():
+        assert time.monotonic() - started < limit_s, "timed out"
+        viewer.step()
+    return time.monotonic() - started
+
+
+def test_first_frame_is_the_render_command_image_and_the_title_reports(open_viewer):
+    """Same renderer, same defaults: the window's first frame equals what `render` draws of the scene;
+    the title shows fps, each pass's GPU ms, method and block, and the DE at the camera."""
+    viewer = open_viewer()
+    assert viewer.frames_rendered == 1 and viewer.presents == 1
+    args = cli.build_parser().parse_args(["render", "--width", str(SIZE), "--height", str(SIZE)])
+    reference = Renderer(viewer.ctx, SIZE, SIZE)
+    try:
+        reference.render(cli.scene_from_args(args))
+        want = reference.read()
+    finally:
+        reference.release()
+    got = shown(viewer)
+    assert np.array_equal(got.color, want.color) and np.array_equal(got.depth, want.depth)
+    assert 0.2 < got.hit.mean() < 0.9
+    title = glfw.get_window_title(viewer.window)
+    assert title == viewer.title
+    assert re.search(r"\d+\.\d fps", title)
+    assert re.search(r"pass1 \d+\.\d\d pass2 \d+\.\d\d pass3 \d+\.\d\d ms", title)
+    assert "accel 3x3" in title and "shadows on" in title
+    shown_de = float(re.search(r"DE (\S+)", title).group(1))
+    assert shown_de == pytest.approx(de(load_scene("front").camera.eye), rel=1e-3)
+
+
+def test_mouse_drag_rotates_the_view(open_viewer):
+    """A drag of 8 px right in a 64 px window yaws the view 45/8 degrees right about the scene's up:
+    the bulb moves left in the image."""
+    viewer = open_viewer()
+    before = shown(viewer)
+    f0, r0 = viewer.nav.forward.copy(), viewer.nav.right.copy()
+    x, y = glfw.get_cursor_pos(viewer.window)
+    viewer.on_mouse_button(glfw.MOUSE_BUTTON_LEFT, glfw.PRESS, 0)
+    viewer.on_cursor(x + 8, y)
+    viewer.on_mouse_button(glfw.MOUSE_BUTTON_LEFT, glfw.RELEASE, 0)
+    assert np.allclose(viewer.nav.forward, orbit(f0, viewer.nav.up, -math.radians(45 / 8), 0), atol=1e-12)
+    assert viewer.nav.forward @ r0 > 0
+    f1 = viewer.nav.forward.copy()
+    viewer.on_cursor(x + 40, y + 20)   # button up: no rotation
+    assert np.array_equal(viewer.nav.forward, f1)
+    assert viewer.frame()
+    after = shown(viewer)
+    column = lambda frame: np.nonzero(frame.hit)[1].mean()
+    assert column(after) < column(before) - 2
+
+
+def test_w_moves_forward_by_speed_times_frame_time_times_de(open_viewer):
+    """Eq. 5.3 with the DE at the camera; the numpy DE used there agrees with the shader's DE."""
+    viewer = open_viewer()
+    eye0, f = viewer.nav.eye.copy(), viewer.nav.forward.copy()
+    d0 = viewer.camera_de()
+    viewer.on_key(glfw.KEY_W, glfw.PRESS, 0)
+    viewer.clock.t += 0.05
+    assert viewer.frame()                                  # held: the frame moves and renders
+    assert np.allclose(viewer.nav.eye - eye0, 0.05 * d0 * f, rtol=0, atol=1e-12)
+    eye1, d1 = viewer.nav.eye.copy(), viewer.camera_de()
+    assert d1 < d0
+    viewer.clock.t += 0.02
+    viewer.on_key(glfw.KEY_W, glfw.RELEASE, 0)             # the 0.02 s up to the release still count
+    assert np.allclose(viewer.nav.eye - eye1, 0.02 * d1 * f, rtol=0, atol=1e-12)
+    assert viewer.frame() and not viewer.frame()           # released: nothing more to draw
+    viewer.on_scroll(0, 1)                                 # wheel: speed x1.25
+    eye2, d2 = viewer.nav.eye.copy(), viewer.camera_de()
+    hold(viewer, glfw.KEY_DOWN, 0.04)                      # arrow down = back
+    assert np.allclose(viewer.nav.eye - eye2, -1.25 * 0.04 * d2 * f, rtol=0, atol=1e-12)
+    eye3, d3 = viewer.nav.eye.copy(), viewer.camera_de()
+    hold(viewer, glfw.KEY_A, 0.04)                         # left
+    assert np.allclose(viewer.nav.eye - eye3, -1.25 * 0.04 * d3 * viewer.nav.right, rtol=0, atol=1e-12)
+    eyes = np.array([eye0, eye1, eye2, eye3])
+    shader = gpu_de(viewer.ctx, eyes, viewer.params)
+    assert np.allclose(shader, [d0, d1, d2, d3], rtol=1e-4)
+    assert f"DE {viewer.camera_de():.4g}" in (viewer.frame() and viewer.title)
+
+
+def test_camera_cannot_pass_into_the_surface(open_viewer):
+    """300 full-speed presses of W straight at the bulb: the camera ends just outside the surface
+    (DE within a few MIN_DE) and never beyond the first surface point on its ray; the view then is the
+    surface right ahead."""
+    viewer = open_viewer()
+    for _ in range(60):
+        viewer.on_scroll(0, 1)
+    assert viewer.nav.speed == SPEED_RANGE[1]
+    eye0, f = viewer.nav.eye.copy(), viewer.nav.forward.copy()
+    t_surface, _, hit = march(eye0, f, RenderParams(alpha=1e-6, steps=1000))
+    assert hit
+    along = []
+    for _ in range(300):
+        hold(viewer, glfw.KEY_W, 0.1)
+        along.append(viewer.nav.eye.copy())
+    d = viewer.camera_de()
+    assert MIN_DE <= d < 10 * MIN_DE
+    assert np.linalg.norm(viewer.nav.eye - eye0) < t_surface
+    along = np.array(along)
+    clear = de(along) > 0.01   # where float32 is not yet rounding noise, the shader's DE agrees
+    assert clear.sum() >= 3
+    assert np.allclose(gpu_de(viewer.ctx, along[clear], viewer.params), de(along[clear]), rtol=1e-3)
+    assert viewer.frame()
+    frame = shown(viewer)
+    assert np.isfinite(frame.color).all()
+    centre = frame.depth[SIZE // 2 - 2:SIZE // 2 + 2, SIZE // 2 - 2:SIZE // 2 + 2]
+    assert (centre < 1e-3).all()
+
+
+def test_keys_change_parameters_and_unneeded_frames_are_skipped(open_viewer):
+    viewer = open_viewer()
+    press(viewer, glfw.KEY_M)
+    assert viewer.method == "classic" and viewer.frame() and "classic" in viewer.title
+    press(viewer, glfw.KEY_B)
+    assert viewer.params.block == 5
+    assert not viewer.frame()          # classic draws the same image for either block size
+    press(viewer, glfw.KEY_M)
+    assert viewer.frame() and "accel 5x5" in viewer.title
+    press(viewer, glfw.KEY_H)
+    assert not viewer.shadows and viewer.frame() and "shadows off" in viewer.title
+    steps = [(glfw.KEY_I, "iterations", 11), (glfw.KEY_E, "alpha", 0.0015), (glfw.KEY_T, "steps", 60),
+             (glfw.KEY_P, "power", 8.5)]
+    for key, name, raised in steps:
+        default = getattr(viewer.params, name)
+        press(viewer, key)
+        assert getattr(viewer.params, name) == pytest.approx(raised) and viewer.frame()
+        press(viewer, key, glfw.MOD_SHIFT)
+        assert getattr(viewer.params, name) == default and viewer.frame()
+    viewer.on_key(glfw.KEY_I, glfw.PRESS, 0)
+    viewer.on_key(glfw.KEY_I, glfw.REPEAT, 0)          # held: steps repeat
+    assert viewer.params.iterations == 12
+    viewer.on_key(glfw.KEY_M, glfw.PRESS, 0)
+    viewer.on_key(glfw.KEY_M, glfw.REPEAT, 0)          # toggles do not
+    assert viewer.method == "classic"
+    for _ in range(80):
+        press(viewer, glfw.KEY_I, glfw.MOD_SHIFT)
+    assert viewer.params.iterations == 1               # clamped to the parameter's range
+    assert "iter 1 " in (viewer.frame() and viewer.title)
+    press(viewer, glfw.KEY_V)
+    assert viewer.vsync is False
+
+
+def test_light_keys_move_the_shadow_and_auto_orbit_animates(open_viewer):
+    viewer = open_viewer()
+    before = shown(viewer).color
+    p0 = np.array(viewer.lights[0].position)
+    press(viewer, glfw.KEY_L)
+    assert np.allclose(viewer.lights[0].position, orbit(p0, viewer.nav.up, math.radians(15), 0))
+    assert viewer.frame()
+    assert np.abs(shown(viewer).color - before).max() > 0.05     # lit and shadowed areas changed
+    press(viewer, glfw.KEY_K)
+    press(viewer, glfw.KEY_L, glfw.MOD_SHIFT)
+    p1 = np.array(viewer.lights[0].position)
+    assert np.allclose(p1, orbit(p0, viewer.nav.up, 0, math.radians(10)))
+    assert viewer.frame()
+    press(viewer, glfw.KEY_O)
+    for _ in range(2):
+        viewer.clock.t += 0.1
+        assert viewer.frame()                                     # orbiting: a new frame each time
+    assert np.allclose(viewer.lights[0].position, orbit(p1, viewer.nav.up, math.radians(6), 0))
+    press(viewer, glfw.KEY_O)
+    viewer.clock.t += 0.1
+    assert not viewer.frame()
+
+
+def test_reset_key_restores_the_scene_camera(open_viewer):
+    viewer = open_viewer()
+    first = shown(viewer).color
+    viewer.on_drag(10, -5)
+    hold(viewer, glfw.KEY_W, 0.1)
+    assert viewer.frame()
+    press(viewer, glfw.KEY_R)
+    assert np.allclose(viewer.nav.eye, load_scene("front").camera.eye)
+    assert viewer.frame() and np.array_equal(shown(viewer).color, first)
+
+
+def test_screenshot_key_writes_png_and_exr_without_overwriting(open_viewer, tmp_path, capsys):
+    viewer = open_viewer()
+    frame = shown(viewer)
+    folder = tmp_path / "captures"
+    folder.mkdir()
+    (folder / "front-002.png").write_bytes(b"keep me")
+    press(viewer, glfw.KEY_C)
+    press(viewer, glfw.KEY_C)
+    for stem in ("front-001", "front-003"):
+        pixels, channels = read_image(folder / f"{stem}.exr")
+        assert channels == ("R", "G", "B", "A", "Z", "steps")
+        assert np.array_equal(pixels[..., 4], frame.depth) and np.array_equal(pixels[..., 5], frame.steps)
+        png, _ = read_image(folder / f"{stem}.png")
+        assert png.shape == (SIZE, SIZE, 3)
+        assert scene_from_dict(json.loads((folder / f"{stem}.json").read_text())).width == SIZE
+    assert (folder / "front-002.png").read_bytes() == b"keep me"
+    assert "front-003.exr" in capsys.readouterr().out
+
+
+def test_print_scene_key_prints_a_scene_file_that_renders_the_same_view(open_viewer, capsys):
+    """A view found live (turned, moved, power and light changed) printed as a scene file and rendered
+    headless with a fresh renderer gives the image on screen."""
+    viewer = open_viewer()
+    viewer.on_drag(-6, 4)
+    hold(viewer, glfw.KEY_W, 0.1)
+    press(viewer, glfw.KEY_P)
+    press(viewer, glfw.KEY_L)
+    assert viewer.frame()
+    capsys.readouterr()
+    press(viewer, glfw.KEY_J)
+    scene = scene_from_dict(json.loads(capsys.readouterr().out))
+    assert scene.params.power == 8.5 and (scene.width, scene.height) == (SIZE, SIZE)
+    renderer = Renderer(viewer.ctx, scene.width, scene.height)
+    try:
+        renderer.render(scene)
+        again = renderer.read()
+    finally:
+        renderer.release()
+    live = shown(viewer)
+    assert np.mean(np.abs(again.color - live.color) > 1e-3) < 0.002   # float rounding of the printed vectors
+
+
+def test_hot_reload_keeps_the_last_good_program_and_uses_the_fixed_one(open_viewer, tmp_path, capsys):
+    """Break de.glsl (an included file): within 0.5 s the error names shaders/de.glsl and its line, the
+    old programs keep drawing; fix it as a sphere of radius 0.5: the new program draws the sphere."""
+    shaders = tmp_path / "shaders"
+    shutil.copytree(SHADER_DIR, shaders)
+    viewer = open_viewer(shader_dir=shaders)
+    good = shown(viewer)
+    de_glsl = shaders / "de.glsl"
+    original = de_glsl.read_text()
+    anchor = "    float rPos = length(pos);"
+    line = original.split("\n").index(anchor) + 1
+    capsys.readouterr()
+    de_glsl.write_text(original.replace(anchor, "    float rPos = length(pos) +;"))
+    rendered = viewer.frames_rendered
+    took = step_until(viewer, lambda: viewer.shader_errors)
+    assert took < 0.5
+    err = capsys.readouterr().err
+    assert re.search(rf"^shaders/de\.glsl:{line}: .*error", err, re.M), err
+    assert "SHADER ERROR" in viewer.title
+    assert viewer.frames_rendered == rendered + 1                # drew again, with the old programs
+    assert np.array_equal(shown(viewer).color, good.color)
+    press(viewer, glfw.KEY_M)                                    # classic's programs were never built
+    assert not viewer.frame() and f"shaders/de.glsl:{line}:" in capsys.readouterr().err
+    press(viewer, glfw.KEY_M)
+    assert not viewer.frame()                                    # back to what is on screen
+
+    de_glsl.write_text(original.replace(anchor, anchor + "\n    return rPos - 0.5;"))
+    took = step_until(viewer, lambda: not viewer.shader_errors)
+    assert took < 0.5
+    assert "compile again" in capsys.readouterr().err
+    assert viewer.frames_rendered == rendered + 2
+    frame = shown(viewer)
+    c = viewer.current_scene().camera
+    dirs = cam.pixel_directions(c.eye, c.target, c.up, c.fov, SIZE, SIZE)
+    b = dirs @ np.array(c.eye)
+    disc = b * b - (np.dot(c.eye, c.eye) - 0.25)     # ray-sphere |eye + t dir| = 0.5
+    inside, outside = disc > 0.02, disc < -0.02        # clear of the silhouette, where grazing rays
+    assert inside.sum() > 100 and outside.sum() > 1000  # stop up to alpha * t early or late
+    assert frame.hit[inside].all() and not frame.hit[outside].any()
+    t = -b - np.sqrt(np.where(inside, disc, 0))
+    assert np.allclose(frame.depth[inside], t[inside], atol=0.01)
+
+
+def test_saving_the_scene_file_reloads_what_changed_in_it(open_viewer, tmp_path, capsys):
+    path = tmp_path / "mine.json"
+    d = load_scene("front").to_dict()
+    path.write_text(json.dumps(d))
+    viewer = open_viewer("--scene", str(path), scene_file=path)
+    viewer.on_drag(5, 0)
+    turned = viewer.nav.forward.copy()
+    assert viewer.frame()
+    d["params"]["power"], d["shadows"] = 6.0, False
+    path.write_text(json.dumps(d))
+    rendered = viewer.frames_rendered
+    took = step_until(viewer, lambda: viewer.params.power == 6.0)
+    assert took < 0.5 and not viewer.shadows
+    assert np.array_equal(viewer.nav.forward, turned)            # the camera did not change in the file
+    step_until(viewer, lambda: viewer.frames_rendered > rendered)
+    d["camera"]["eye"] = [0, -3.0, 0.5]
+    path.write_text(json.dumps(d))
+    step_until(viewer, lambda: np.allclose(viewer.nav.eye, [0, -3.0, 0.5]))
+    path.write_text("{ not json")
+    step_until(viewer, lambda: "not readable JSON" in capsys.readouterr().err)
+    assert viewer.params.power == 6.0
+
+
+def test_resizing_renders_at_the_framebuffer_size(open_viewer):
+    viewer = open_viewer()
+    glfw.set_window_size(viewer.window, 96, 48)
+    step_until(viewer, lambda: viewer.framebuffer_size == tuple(glfw.get_framebuffer_size(viewer.window))
+               and viewer.renderer.width == 96)
+    assert shown(viewer).color.shape == (48, 96, 4)
+    assert viewer.current_scene().width == 96 and viewer.current_scene().height == 48
+
+
+def test_an_idle_window_renders_no_frames(open_viewer):
+    """A second of the real loop with no input and no file change: no render, no buffer swap, and the
+    loop slept (about one wake-up per file poll)."""
+    viewer = open_viewer()
+    started = time.monotonic()
+    while time.monotonic() - started < 0.3:   # the window's first Expose: shown again, not rendered
+        viewer.step()
+    rendered, presents = viewer.frames_rendered, viewer.presents
+    started, wakeups = time.monotonic(), 0
+    while time.monotonic() - started < 1.0:
+        assert not viewer.step()
+        wakeups += 1
+    assert (viewer.frames_rendered, viewer.presents) == (rendered, presents)
+    assert wakeups <= 1.0 / POLL_INTERVAL_S + 2
+
+
+def test_view_command_runs_until_escape(window_gl, monkeypatch):
+    """`mandelbulb view` end to end: the loop runs and Esc ends it with exit status 0."""
+    steps = []
+    original = Viewer.step
+
+    def step(self):
+        steps.append(original(self))
+        self.on_key(glfw.KEY_ESCAPE, glfw.PRESS, 0)
+        return steps[-1]
+
+    monkeypatch.setattr(Viewer, "step", step)
+    assert cli.main(["view", "--width", str(SIZE), "--height", str(SIZE), "--no-vsync"]) == 0
+    assert len(steps) == 1
+
+
+def run_view(env):
+    return subprocess.run([sys.executable, "-m", "app", "view", "--width", "64", "--height", "64"],
+                          cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT), **env},
+                          capture_output=True, text=True, timeout=60)
+
+
+def test_without_a_display_one_sentence_suggests_render():
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    result = subprocess.run([sys.executable, "-m", "app", "view"], cwd=ROOT,
+                            env={**env, "PYTHONPATH": str(ROOT)}, capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("mandelbulb: error: cannot open a window: no display")
+    assert "mandelbulb render" in lines[0]
+
+
+def test_without_opengl_4_3_one_sentence_suggests_render(display):
+    result = run_view({"MESA_GL_VERSION_OVERRIDE": "3.3"})   # Mesa then offers at most 3.3 core
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "OpenGL 4.3" in lines[0] and "mandelbulb render" in lines[0], result.stderr
+
+
+def test_readme_lists_the_bindings_table():
+    assert bindings_markdown() in (ROOT / "README.md").read_text()
