@@ -12,6 +12,7 @@ import re
 import select
 import shutil
 import subprocess
+import tempfile
 import sys
 import time
 from pathlib import Path
@@ -46,8 +47,10 @@ def display():
         pytest.fail("the viewer tests open a real window and need an X server: set DISPLAY or install "
                     "Debian's xvfb (apt-get install xvfb)")
     read_fd, write_fd = os.pipe()
+    # Xvfb's log goes to a file: an unread pipe fills up with its per-client warnings and blocks it
+    log = tempfile.TemporaryFile()
     proc = subprocess.Popen([xvfb, "-displayfd", str(write_fd), "-screen", "0", "320x240x24", "-nolisten", "tcp"],
-                            pass_fds=(write_fd,), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+                            pass_fds=(write_fd,), stdout=subprocess.DEVNULL, stderr=log)
     os.close(write_fd)
     number = b""
     deadline = time.monotonic() + 15
@@ -60,7 +63,9 @@ def display():
     os.close(read_fd)
     if not number.strip().isdigit():
         proc.kill()
-        pytest.fail(f"Xvfb did not start: {proc.communicate()[1].decode(errors='replace').strip()[-300:]}")
+        proc.wait()
+        log.seek(0)
+        pytest.fail(f"Xvfb did not start: {log.read().decode(errors='replace').strip()[-300:]}")
     os.environ["DISPLAY"] = f":{number.decode().strip()}"
     try:
         yield os.environ["DISPLAY"]
@@ -68,6 +73,7 @@ def display():
         del os.environ["DISPLAY"]
         proc.terminate()
         proc.wait(timeout=10)
+        log.close()
 
 
 @pytest.fixture
