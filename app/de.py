@@ -9,7 +9,8 @@ Listing 2.1 verbatim (vectorised), kept as the reference for what was fixed:
    distance once log r > 2. The fix: beyond `far_radius = min(2 R, bailout)` (R = bound_radius,
    a ball holding the whole set) the DE is |p| - R, an exact lower bound there.
 2. At the origin r = 0: acos(0/0) and log(0) * 0 give NaN. The fix: theta = 0 when r = 0 and the
-   final log is of max(r, tiny), so the origin (inside the set) gets DE <= 0.
+   final r is max(r, tiny), so the origin (inside the set) gets DE < 0: an exact 0 would never
+   pass the hit test DE < alpha * t at t = 0, and a ray from the origin would never stop.
 3. On the polar axis x = y = 0, atan(0, 0) is undefined in GLSL (NaN on some GPUs). The fix:
    phi = 0 there; z.z / r is clamped to [-1, 1] before acos, which rounding can otherwise leave.
 4. With many iterations inside the set dr overflows to +inf; 0 * inf would be NaN, so dr's
@@ -60,8 +61,10 @@ def de(pos, power=8.0, iterations=10, bailout=2.0, dtype=np.float64):
                                               np.cos(theta)], axis=-1) + pos
             dr = np.where(active, dr_new, dr).astype(dtype)
             z = np.where(active[..., None], z_new, z).astype(dtype)
-        # as in Listing 2.1, r is the length measured at the top of the last pass
-        d = 0.5 * np.log(np.maximum(r, TINY)) * r / dr
+        # as in Listing 2.1, r is the length measured at the top of the last pass; r = 0 (the
+        # origin's orbit) becomes TINY so the DE is strictly negative there (inside)
+        r = np.maximum(r, TINY)
+        d = 0.5 * np.log(r) * r / dr
     return np.where(far, r_pos - R, d).astype(dtype)
 
 

@@ -85,9 +85,13 @@ def riding_distance(ts, rs, sin_theta, cos_theta):
 
     ts[0] must be 0 (the march starts at the eye). Same loop as pass 1 in shaders/accel_pass1.comp.
     """
+    if rs[0] <= 0.0:           # the eye is inside the set: nothing to ride in
+        return 0.0, 0
     s = far_exit(ts[0], rs[0], sin_theta, cos_theta)
     steps = 1
     for j in range(1, len(ts)):
+        if rs[j] <= 0.0:
+            break
         if not neck_passes(ts[j - 1], rs[j - 1], ts[j], rs[j], sin_theta, cos_theta):
             break
         s_j = far_exit(ts[j], rs[j], sin_theta, cos_theta)

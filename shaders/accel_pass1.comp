@@ -62,6 +62,9 @@ void main() {
             // repeats it and ends exactly where `classic` ends
             rec.ridingDistance[0] = t;
             rec.ridingSteps[0] = uint(steps - 1);
+            // inside the set (DE <= 0) there is no ball to ride in: the other rings keep what
+            // they have (farExit would square a negative radius into a positive one)
+            if (r <= 0.0) break;
             for (int q = 1; q < ACCELERATION_RAY_COUNT; q++) {
                 if (!riding[q]) continue;
                 if (steps > 1 && !neckPasses(tPrev, rPrev, t, r, sinTheta[q], cosTheta[q])) {

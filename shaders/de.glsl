@@ -38,5 +38,8 @@ float DE(vec3 pos) {
         phi *= uPower;
         z = zr * vec3(sin(theta) * cos(phi), sin(phi) * sin(theta), cos(theta)) + pos;
     }
-    return 0.5 * log(max(r, 1e-30)) * r / dr;
+    // r = 0 only at the origin's orbit (inside the set): a tiny r makes the DE strictly negative,
+    // so the hit test DE < alpha * t holds even at t = 0 (an exact 0 would never stop the ray)
+    r = max(r, 1e-30);
+    return 0.5 * log(r) * r / dr;
 }

@@ -19,6 +19,12 @@ void main() {
         outColor = vec4(clamp(shadeHit(uEye + m.x * dir, dir, m.x, int(m.y)), 0.0, 1.0), 1.0);
     } else {
         outColor = vec4(background(dir), 0.0);
+#if defined(SHADOWS) && defined(DISABLE_MISS_SKIP)
+        // benchmarks only: a missed pixel marches light 0's shadow ray too (from where its view ray
+        // stopped), to measure what skipping it saves; scaling by 1 - 1e-30 s changes no colour
+        // but keeps the compiler from dropping the march
+        outColor.rgb *= 1.0 - 1e-30 * shadowCalc(uEye + m.x * dir, -dir, uAlpha * m.x);
+#endif
     }
     countDEEvaluations();
 }

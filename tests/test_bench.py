@@ -1,0 +1,156 @@
+"""`mandelbulb bench`: the error metrics, the Pareto front, the timing statistics, and a tiny run
+of the table and the sweep end to end on llvmpipe (results and JSON checked, not the speed)."""
+
+import json
+import math
+import sys
+
+import numpy as np
+import pytest
+
+from app import bench, metrics
+from app.cli import main
+from app.renderer import Frame
+
+
+def frame(depth, color=None, steps=None):
+    depth = np.asarray(depth, np.float32)
+    h, w = depth.shape
+    c = np.zeros((h, w, 4), np.float32) if color is None else color
+    s = np.zeros((h, w), np.float32) if steps is None else steps
+    return Frame(color=c, depth=depth, steps=s)
+
+
+def test_hit_mask_and_depth_error():
+    ref = np.array([[1.0, 2.0], [np.inf, 4.0]])
+    test = np.array([[1.1, np.inf], [np.inf, 4.0]])
+    assert metrics.hit_mask_disagreement(test, ref) == 25.0
+    e = metrics.relative_depth_error(test, ref)
+    assert e["pixels"] == 2 and e["median"] == pytest.approx(0.05) and e["p99"] == pytest.approx(0.099, rel=1e-2)
+    assert metrics.relative_depth_error(np.full((2, 2), np.inf), ref)["median"] is None
+
+
+def test_psnr_and_flip(rng):
+    a = rng.random((40, 40, 3))
+    assert metrics.psnr(a, a) == math.inf
+    assert metrics.psnr(np.zeros((4, 4, 3)), np.full((4, 4, 3), 0.1)) == pytest.approx(20.0)
+    assert metrics.flip(a, a) == 0.0
+    noisy = np.clip(a + rng.normal(0, 0.1, a.shape), 0, 1)
+    assert 0.02 < metrics.flip(noisy, a) < 0.5
+
+
+def test_lighting_image_divides_the_ao_out():
+    steps = np.array([[10.0, 0.0]], np.float32)
+    color = np.zeros((1, 2, 4), np.float32)
+    color[0, 0, :3] = 0.4 * 0.8    # AO = 1 - 10/50 = 0.8
+    color[0, 1, :3] = 0.3          # a miss: kept
+    f = frame([[1.0, np.inf]], color, steps)
+    light = metrics.lighting_image(f, 50)
+    assert np.allclose(light[0, 0], 0.4) and np.allclose(light[0, 1], 0.3)
+
+
+def test_flip_missing_is_one_sentence(monkeypatch):
+    monkeypatch.setitem(sys.modules, "flip_evaluator", None)
+    assert not metrics.flip_available()
+    with pytest.raises(metrics.MetricUnavailable, match="flip-evaluator"):
+        metrics.flip(np.zeros((2, 2, 3)), np.zeros((2, 2, 3)))
+
+
+def test_pareto_front_and_the_defaults_verdict():
+    d = {"alpha": 0.001, "steps": 50, "iterations": 10, "method": "accel3"}
+    pts = [dict(d, cost=1.0, error=0.5), dict(d, alpha=0.01, cost=0.5, error=0.9),
+           dict(d, alpha=0.0003, cost=2.0, error=0.2), dict(d, method="classic", cost=1.5, error=0.6)]
+    bench.mark_pareto(pts)
+    assert [p["pareto"] for p in pts] == [True, True, True, False]
+    assert bench.defaults_verdict(pts)["on_front"] is True
+    pts.append(dict(d, steps=30, cost=0.9, error=0.4))
+    bench.mark_pareto(pts)
+    v = bench.defaults_verdict(pts)
+    assert v["on_front"] is False and "NOT" in v["text"] and v["dominated_by"] == [dict(d, steps=30)]
+
+
+def test_time_frames_drops_garbage_timer_reads():
+    class Fake:
+        def __init__(self, garbage):
+            self.garbage, self.n = garbage, 0
+
+        def render(self, scene):
+            self.n += 1
+            return {"pass2": 4294.967295 if self.garbage else 2.0 + self.n % 3, "pass3": 1.0}
+
+    class Ctx:
+        def finish(self):
+            pass
+
+    ok = bench.time_frames(Ctx(), Fake(False), None, frames=9, warmup=3)
+    assert ok["ms_source"] == "gpu" and ok["total_ms"]["n"] == 9 and ok["ms"]["median"] == pytest.approx(4.0)
+    assert ok["total_ms"]["min"] == 3.0 and ok["total_ms"]["max"] == 5.0
+    bad = bench.time_frames(Ctx(), Fake(True), None, frames=4, warmup=3)
+    assert bad["ms_source"] == "wall" and bad["frames_with_garbage_timer"] == 4 and "pass2" not in bad["passes_ms"]
+
+
+def test_reference_is_what_the_readme_says():
+    from app.params import RenderParams
+    r = bench.reference_params(RenderParams())
+    assert (r.alpha, r.shadow_alpha, r.steps, r.iterations) == (1e-4, 0.005, 1000, 20)
+    assert bench.reference_params(RenderParams(iterations=40)).iterations == 64
+    assert [m.label for m in bench.method_variants()] == ["classic", "accel3", "accel5"]
+
+
+def test_bench_table_end_to_end(tmp_path, capsys):
+    """A 24 x 24 run of one scene: the table, the JSON with every number, the skips measured with
+    and without (the bounding-sphere and missed-pixel skips save DE evaluations, no image changes)."""
+    out = tmp_path / "r.json"
+    assert main(["bench", "--scenes", "front", "--width", "24", "--height", "24", "--frames", "3",
+                 "--out", str(out)]) == 0
+    text = capsys.readouterr()
+    assert "| front | yes | accel3 |" in text.out and "### Skips" in text.out and "bench [" in text.err
+    data = json.loads(out.read_text())
+    assert data["resolution"] == [24, 24] and "llvmpipe" in data["gpu"]["renderer"] and data["driver"]
+    cfg = data["configurations"]
+    assert {(c["method"], c["shadows"]) for c in cfg} == {(m, s) for m in ("classic", "accel3", "accel5")
+                                                          for s in (True, False)}
+    for c in cfg:
+        assert c["finite"] and c["counting_build_identical"]
+        assert c["de_per_pixel"]["total"] > 1 and c["ms"]["n"] == 3
+        assert c["error_vs_reference"]["flip"] is not None
+        assert (c["error_vs_classic"] is None) == (c["method"] == "classic")
+    skips = {s["skip"]: s for s in data["skips"]}
+    assert set(skips) == {"bounding_sphere", "shadow_back_facing", "shadow_missed_pixels", "counters_compiled_out"}
+    for name in ("bounding_sphere", "shadow_missed_pixels", "shadow_back_facing"):
+        assert skips[name]["without_de_per_pixel"]["total"] > skips[name]["with_de_per_pixel"]["total"], name
+        if name == "bounding_sphere":   # accel resumes elsewhere in the same hit shell
+            assert skips[name]["pixels_differing_pct"] < 3.0
+        else:
+            assert skips[name]["same_image"], name
+    # never overwritten silently
+    assert main(["bench", "--scenes", "front", "--width", "8", "--height", "8", "--out", str(out)]) == 2
+    assert "--replace" in capsys.readouterr().err
+
+
+def test_bench_sweep_end_to_end(tmp_path, capsys):
+    out = tmp_path / "s.json"
+    assert main(["bench", "--sweep", "--scenes", "front", "--width", "16", "--height", "16", "--frames", "1",
+                 "--sweep-alpha", "0.001,0.01", "--sweep-steps", "50", "--sweep-iterations", "10",
+                 "--methods", "classic,accel3", "--cost", "de", "--error", "depth_median", "--no-plot",
+                 "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "Pareto" in text and "shipped defaults" in text
+    data = json.loads(out.read_text())
+    pts = data["sweep"]["points"]
+    assert len(pts) == 4 and any(p["pareto"] for p in pts)
+    assert data["sweep"]["defaults"]["swept"] is True
+
+
+def test_sweep_plot_without_matplotlib_is_one_sentence(tmp_path, monkeypatch):
+    from app.cli import UserError
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    with pytest.raises(UserError, match="matplotlib"):
+        bench.write_plot([], tmp_path / "x.png", cost="time", error="flip", title="t")
+
+
+def test_bad_arguments_are_user_errors(capsys):
+    assert main(["bench", "--methods", "fast"]) == 2
+    assert "unknown method" in capsys.readouterr().err
+    assert main(["bench", "--sweep", "--sweep-alpha", "1"]) == 2
+    assert "alpha" in capsys.readouterr().err
