@@ -68,11 +68,15 @@ def scene_from_args(args) -> Scene:
 def cmd_render(args) -> int:
     from .gl import describe, headless_context
     from .images import image_format, write_frame
+    from .precision import check_precision
     from .renderer import Renderer
 
     scene = scene_from_args(args)
     out = Path(args.out) if args.out else Path(f"{scene.name}.png")
     image_format(out)
+    warning = check_precision(scene)      # deep zooms: say so rather than silently draw noise
+    if warning:
+        print(f"mandelbulb: warning: {warning}", file=sys.stderr)
     ctx = headless_context(args.gpu)
     renderer = Renderer(ctx, scene.width, scene.height)
     started = time.perf_counter()

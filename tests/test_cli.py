@@ -99,3 +99,12 @@ def test_user_scene_file(tmp_path):
     scene.write_text("{not json")
     r = run_cli("render", "--scene", str(scene), "--out", str(out))
     assert r.returncode == 2 and "not readable JSON" in r.stderr
+
+
+def test_deep_zoom_is_reported_not_silent(tmp_path):
+    """A view float32 cannot resolve still renders, with a one-line warning saying why."""
+    r = run_cli("render", "--width", "16", "--height", "16", "--fov", "0.0001", "--out", str(tmp_path / "z.png"))
+    assert r.returncode == 0
+    assert "mandelbulb: warning: float32 runs out at this zoom" in r.stderr
+    r = run_cli("render", "--width", "16", "--height", "16", "--out", str(tmp_path / "ok.png"))
+    assert "warning" not in r.stderr
