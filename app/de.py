@@ -92,37 +92,37 @@ def de_listing_2_1(pos, power=8.0, iterations=10, bailout=2.0):
         return 0.5 * np.log(r) * r / dr
 
 
-def bounding_interval(origin, direction, power):
-    """(t_in, t_out) of the ray inside the bounding ball (radius BOUND_MARGIN * R), or None."""
-    R = bound_radius(power) * BOUND_MARGIN
-    b = float(np.dot(origin, direction))
-    c = float(np.dot(origin, origin)) - R * R
-    disc = b * b - c
-    if disc < 0:
-        return None
-    s = np.sqrt(disc)
-    if -b + s < 0:
-        return None
-    return max(0.0, -b - s), -b + s
-
-
-def march(origin, direction, params, t_start=0.0, steps_start=0):
-    """Reference CPU ray march of one ray (Eq. 5.4), the same loop as shaders/march.glsl.
-
-    Returns (t, steps, hit). A ray that leaves the bounding ball or runs out of steps misses.
-    """
-    origin = np.asarray(origin, dtype=np.float64)
-    direction = np.asarray(direction, dtype=np.float64)
-    interval = bounding_interval(origin, direction, params.power)
-    if interval is None:
-        return np.inf, 0, False
-    t, steps = float(t_start), int(steps_start)
-    while steps < params.steps:
-        d = float(de(origin + t * direction, params.power, params.iterations, params.bailout))
-        steps += 1
-        if d < params.alpha * t:
-            return t, steps, True
-        t += d
-        if t > interval[1]:
+def march_rays(eye, dirs, params) -> tuple[np.ndarray, np.ndarray]:
+    """The classic march (shaders/march.glsl, Eq. 5.4) of rays from `eye` along unit `dirs` (N, 3),
+    in float64 on the CPU, from t = 0 to the bounding ball's exit. Returns (depth, steps):
+    depth = +inf where the ray missed (left the ball or ran out of steps)."""
+    eye = np.asarray(eye, np.float64)
+    dirs = np.asarray(dirs, np.float64).reshape(-1, 3)
+    p = params
+    radius = bound_radius(p.power) * BOUND_MARGIN
+    b = dirs @ eye
+    disc = b * b - (eye @ eye - radius * radius)
+    t_out = np.where(disc >= 0.0, -b + np.sqrt(np.maximum(disc, 0.0)), -1.0)
+    active = t_out >= 0.0
+    t = np.zeros(len(dirs))
+    steps = np.zeros(len(dirs))
+    hit = np.zeros(len(dirs), dtype=bool)
+    for _ in range(p.steps):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
             break
-    return t, steps, False
+        d = de(eye + t[idx, None] * dirs[idx], p.power, p.iterations, p.bailout)
+        steps[idx] += 1
+        stop = d < p.alpha * t[idx]
+        hit[idx[stop]] = True
+        active[idx[stop]] = False
+        go = idx[~stop]
+        t[go] += d[~stop]
+        active[go[t[go] > t_out[go]]] = False
+    return np.where(hit, t, np.inf), steps
+
+
+def march(origin, direction, params):
+    """One ray of `march_rays`: (t, steps, hit), t = +inf on a miss."""
+    depth, steps = march_rays(origin, np.reshape(direction, (1, 3)), params)
+    return float(depth[0]), int(steps[0]), bool(np.isfinite(depth[0]))

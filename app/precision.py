@@ -34,8 +34,8 @@ import math
 import numpy as np
 
 from . import camera as cam
-from .de import BOUND_MARGIN, de
-from .params import Camera, Scene, bound_radius
+from .de import de, march_rays
+from .params import Camera, Scene
 
 #: warn once the expected depth error reaches this fraction of a pixel footprint (case 1)
 MAX_DEPTH_ERROR_PX = 0.5
@@ -66,33 +66,8 @@ def march_float64(scene: Scene, width: int | None = None, height: int | None = N
     steps = np.empty(len(dirs))
     eye = np.asarray(c.eye, np.float64)
     for k in range(0, len(dirs), max_batch):
-        depth[k:k + max_batch], steps[k:k + max_batch] = _march_rays(eye, dirs[k:k + max_batch], p)
+        depth[k:k + max_batch], steps[k:k + max_batch] = march_rays(eye, dirs[k:k + max_batch], p)
     return depth.reshape(shape), steps.reshape(shape)
-
-
-def _march_rays(eye: np.ndarray, dirs: np.ndarray, p) -> tuple[np.ndarray, np.ndarray]:
-    """Same loop as shaders/march.glsl, from t = 0, inside the bounding ball's exit tOut."""
-    radius = bound_radius(p.power) * BOUND_MARGIN
-    b = dirs @ eye
-    disc = b * b - (eye @ eye - radius * radius)
-    t_out = np.where(disc >= 0.0, -b + np.sqrt(np.maximum(disc, 0.0)), -1.0)
-    active = t_out >= 0.0
-    t = np.zeros(len(dirs))
-    steps = np.zeros(len(dirs))
-    hit = np.zeros(len(dirs), dtype=bool)
-    for _ in range(p.steps):
-        idx = np.flatnonzero(active)
-        if idx.size == 0:
-            break
-        d = de(eye + t[idx, None] * dirs[idx], p.power, p.iterations, p.bailout)
-        steps[idx] += 1
-        stop = d < p.alpha * t[idx]
-        hit[idx[stop]] = True
-        active[idx[stop]] = False
-        go = idx[~stop]
-        t[go] += d[~stop]
-        active[go[t[go] > t_out[go]]] = False
-    return np.where(hit, t, np.inf), steps
 
 
 def nearest_surface(scene: Scene) -> float:

@@ -9,7 +9,6 @@ import pytest
 
 from app import precision as pr
 from app import stress
-from app.de import march
 from app.params import Camera, RenderParams, load_scene
 from app.renderer import Renderer
 
@@ -98,16 +97,3 @@ def test_renders_degrade_where_the_check_warns_and_not_where_it_is_silent(ctx):
     r.release()
     assert errors[10.0] < 0.25
     assert errors[0.1] > 2 * pr.MAX_DEPTH_ERROR_PX
-
-
-def test_march_float64_matches_the_scalar_reference_march():
-    s = dataclasses.replace(FRONT, width=9, height=7)
-    depth, steps = pr.march_float64(s)
-    from app import camera as cam
-    dirs = cam.pixel_directions(s.camera.eye, s.camera.target, s.camera.up, s.camera.fov, 9, 7)
-    for j in range(7):
-        for i in range(9):
-            t, n, hit = march(s.camera.eye, dirs[j, i], s.params)
-            assert hit == np.isfinite(depth[j, i]) and n == steps[j, i]
-            if hit:
-                assert math.isclose(t, depth[j, i], rel_tol=1e-9)
