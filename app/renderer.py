@@ -129,7 +129,7 @@ class Renderer:
         self._programs: dict[tuple, _Program] = {}
         self._missing_uniforms: set[tuple[str, str]] = set()
         self._queries = {p: ctx.query(time=True) for p in PASSES}
-        self._counter = ctx.buffer(reserve=4) if self.count_de else None
+        self._counter = None   # count_de: one uint per pixel (shaders/de_counter.glsl), sized in resize()
         self._accel = None
         self.width = self.height = 0
         self.resize(width, height)
@@ -146,6 +146,8 @@ class Renderer:
             t.filter = (moderngl.NEAREST, moderngl.NEAREST)
         self.march_fbo = self.ctx.framebuffer([self.march_texture])
         self.color_fbo = self.ctx.framebuffer([self.color_texture])
+        if self.count_de:     # pixels outnumber pass 1's blocks, so one slot per pixel serves all passes
+            self._counter = self.ctx.buffer(reserve=4 * width * height)
 
     def release_targets(self):
         for name in ("march_fbo", "color_fbo", "march_texture", "color_texture"):
@@ -155,6 +157,9 @@ class Renderer:
         if self._accel is not None:
             self._accel.release()
             self._accel = None
+        if self._counter is not None:
+            self._counter.release()
+            self._counter = None
 
     def release(self):
         """Free every GL object this renderer made (the context stays the caller's)."""
@@ -162,8 +167,6 @@ class Renderer:
         for p in self._programs.values():
             p.release()
         self._programs.clear()
-        if self._counter is not None:
-            self._counter.release()
 
     def _accel_buffer(self, block: int) -> moderngl.Buffer:
         blocks = math.ceil(self.width / block) * math.ceil(self.height / block)
@@ -284,7 +287,7 @@ class Renderer:
         work, done = len(tiles) * len(progs), 0
         for name, prog in progs.items():
             if self.count_de:
-                self._counter.write(np.zeros(1, "u4").tobytes())
+                self._counter.clear()
                 self._counter.bind_to_storage_buffer(1)
             query = self._queries[name]
             with query:
@@ -296,7 +299,7 @@ class Renderer:
                         progress(done / work)
             elapsed[name] = query.elapsed
             if self.count_de:
-                self._de_counts[name] = int(np.frombuffer(self._counter.read(), "u4")[0])
+                self._de_counts[name] = int(np.frombuffer(self._counter.read(), "u4").sum(dtype=np.uint64))
         self.ctx.memory_barrier()
         previous_fbo.use()     # leave the caller's framebuffer bound (and ours free to release)
         self.last_timings_ms = {k: v / 1e6 for k, v in elapsed.items()}

@@ -85,5 +85,5 @@ void main() {
         }
     }
     rayAccelerators[block.y * uBlocksPerRow + block.x] = rec;
-    countDEEvaluations();
+    countDEEvaluations(block.y * uBlocksPerRow + block.x);
 }

@@ -35,5 +35,5 @@ void main() {
         hit = march(uEye, dir, tOut, uAlpha, uMaxSteps, t, steps);
     }
     outMarch = vec4(t, float(steps), hit ? 1.0 : 0.0, 0.0);
-    countDEEvaluations();
+    countDEEvaluations(pixel.y * uImageSize.x + pixel.x);
 }

@@ -26,5 +26,5 @@ void main() {
         outColor.rgb *= 1.0 - 1e-30 * shadowCalc(uEye + m.x * dir, -dir, uAlpha * m.x);
 #endif
     }
-    countDEEvaluations();
+    countDEEvaluations(pixel.y * uImageSize.x + pixel.x);
 }
