@@ -14,6 +14,7 @@ layout(local_size_x = WORK_GROUP_X, local_size_y = WORK_GROUP_Y) in;
 #include "accel_data.glsl"
 #include "de_counter.glsl"
 
+uniform float uRidingFactor;  // the riding test trusts balls of radius uRidingFactor x DE
 uniform ivec2 uBlockOrigin;  // first block of the tile being rendered
 uniform ivec2 uBlockEnd;     // one past its last block
 
@@ -53,7 +54,7 @@ void main() {
 
     float tIn, tOut;
     if (boundingInterval(uEye, dir, tIn, tOut)) {
-        float t = 0.0, tPrev = 0.0, rPrev = 0.0;
+        float t = 0.0, tPrev = 0.0, rRidePrev = 0.0;
         int steps = 0;
         while (steps < uMaxSteps) {
             float r = DE(uEye + t * dir);
@@ -65,13 +66,14 @@ void main() {
             // inside the set (DE <= 0) there is no ball to ride in: the other rings keep what
             // they have (farExit would square a negative radius into a positive one)
             if (r <= 0.0) break;
+            float rRide = r * uRidingFactor;
             for (int q = 1; q < ACCELERATION_RAY_COUNT; q++) {
                 if (!riding[q]) continue;
-                if (steps > 1 && !neckPasses(tPrev, rPrev, t, r, sinTheta[q], cosTheta[q])) {
+                if (steps > 1 && !neckPasses(tPrev, rRidePrev, t, rRide, sinTheta[q], cosTheta[q])) {
                     riding[q] = false;
                     continue;
                 }
-                float s = farExit(t, r, sinTheta[q], cosTheta[q]);
+                float s = farExit(t, rRide, sinTheta[q], cosTheta[q]);
                 if (s > rec.ridingDistance[q]) {
                     rec.ridingDistance[q] = s;
                     rec.ridingSteps[q] = uint(steps);
@@ -79,7 +81,7 @@ void main() {
             }
             if (r < uAlpha * t) break;
             tPrev = t;
-            rPrev = r;
+            rRidePrev = rRide;
             t += r;
             if (t > tOut) break;
         }

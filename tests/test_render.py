@@ -123,3 +123,28 @@ def test_tiles_give_the_same_image(gl_context):
     tiled = render(gl_context, scene, tile=(15, 10))
     np.testing.assert_array_equal(whole.color, tiled.color)
     np.testing.assert_array_equal(whole.steps, tiled.steps)
+
+
+def test_riding_factor_trades_saved_evaluations_for_fewer_passed_features(gl_context):
+    """Listing 2.1's DE over-estimates near the set, so a ball of radius DE can hold a thin feature
+    that a secondary ray then rides through. Riding in balls of 0.75 DE lets fewer accel rays pass a
+    surface classic shows (a fine float64 march confirms the surface) and saves fewer evaluations."""
+    import dataclasses
+
+    from app import stress
+    from app.renderer import Renderer
+
+    r = Renderer(gl_context, 128, 128, count_de_evaluations=True)
+    passed, evaluations = {}, {}
+    for k in (1.0, 0.75):
+        passed[k] = evaluations[k] = 0
+        for view in stress.random_views(48, 128):
+            frames = {}
+            for m in ("classic", "accel"):
+                r.render(dataclasses.replace(view, method=m, params=dataclasses.replace(view.params, riding_factor=k)))
+                frames[m] = r.read()
+            passed[k] += stress.compare_methods(frames["classic"], frames["accel"], view)["tunnelled_pixels"]
+            evaluations[k] += frames["accel"].de_evaluations["pass1"] + frames["accel"].de_evaluations["pass2"]
+    r.release()
+    assert passed[0.75] < 0.5 * passed[1.0]          # measured here: 14 vs 136 of ~700k hit pixels
+    assert evaluations[0.75] > evaluations[1.0]
