@@ -79,10 +79,12 @@ def _user_error(message: str) -> UserError:
 
 @dataclass(frozen=True)
 class Method:
-    """A rendering method as benchmarked: `label` in tables, `method` and `block` for the Scene."""
+    """A rendering method as benchmarked: `label` in tables, `method` and `block` for the Scene;
+    `riding_factor` (labels like accel3@0.75) overrides the parameter for accel variants."""
     label: str
     method: str
     block: int
+    riding_factor: float | None = None
 
 
 def method_variants() -> list[Method]:
@@ -97,12 +99,22 @@ def method_variants() -> list[Method]:
 
 
 def parse_methods(text: str) -> list[Method]:
+    """Comma-separated labels; an accel label may carry a riding factor: accel3@0.75."""
     known = {m.label: m for m in method_variants()}
     out = []
     for label in _split(text):
-        if label not in known:
-            raise _user_error(f"unknown method {label!r}: choose from {', '.join(known)}")
-        out.append(known[label])
+        base, _, factor = label.partition("@")
+        if base not in known or (factor and known[base].method != "accel"):
+            raise _user_error(f"unknown method {label!r}: choose from {', '.join(known)} "
+                              f"(accel ones may add @RIDING_FACTOR, e.g. accel3@0.75)")
+        m = known[base]
+        if factor:
+            try:
+                k = PARAMETERS["riding_factor"].check(factor)
+            except ParameterError as e:
+                raise _user_error(f"method {label!r}: {e}")
+            m = Method(label, m.method, m.block, k)
+        out.append(m)
     if not out:
         raise _user_error("--methods needs at least one method")
     return out
@@ -122,6 +134,8 @@ def _numbers(text: str, name: str, kind) -> list:
 
 # -- scenes ----------------------------------------------------------------------------------------
 def configure(scene: Scene, method: Method, shadows: bool, width: int, height: int, **params) -> Scene:
+    if method.riding_factor is not None:
+        params = {**params, "riding_factor": method.riding_factor}
     p = dataclasses.replace(scene.params, block=method.block, **params)
     return dataclasses.replace(scene, method=method.method, shadows=shadows, width=width, height=height,
                                params=p)
@@ -585,7 +599,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--scenes", default=",".join(DEFAULT_SCENES),
                         help="comma-separated built-in scene names or .json scene files")
     parser.add_argument("--methods", default=",".join(m.label for m in method_variants()),
-                        help="comma-separated methods (classic, accel3, accel5)")
+                        help="comma-separated methods (classic, accel3, accel5; accel3@0.75: accel3 riding in "
+                             "balls of 0.75 DE)")
     parser.add_argument("--shadows", choices=("both", "on", "off"), default=None,
                         help="shadow settings to run (default: both; a sweep: on)")
     parser.add_argument("--width", type=int, default=960, help="image width in pixels (default 960)")
