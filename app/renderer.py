@@ -107,13 +107,11 @@ class _Program:
 
 
 def _map_compile_error(message: str, sources: dict[str, ProgramSource], shader_dir: Path) -> str:
-    stage_of = {"vertex_shader": "vertex_shader", "fragment_shader": "fragment_shader",
-                "compute_shader": "compute_shader"}
-    # moderngl names the failing stage in its message; map with that stage's file table
-    for stage in sources:
-        if stage_of[stage].replace("_", " ").split()[0] in message.lower():
-            return sources[stage].map_error(message, shader_dir)
-    return next(iter(sources.values())).map_error(message, shader_dir)
+    """moderngl heads the driver log with the failing stage's name on a line of its own
+    ("fragment_shader"); map the log with that stage's line table."""
+    headers = {line.strip() for line in message.splitlines()}
+    stage = next((s for s in sources if s in headers), next(iter(sources)))
+    return sources[stage].map_error(message, shader_dir)
 
 
 class Renderer:
