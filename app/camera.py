@@ -41,7 +41,3 @@ def pixel_directions(eye, target, up, fov_degrees, width, height, i=None, j=None
     y = (1.0 - 2.0 * (j + 0.5) / height) * t
     return normalize(f + x[..., None] * r + y[..., None] * u)
 
-
-def pixel_footprint(fov_degrees, height):
-    """Width of one pixel at unit distance along the centre ray, in world units per unit distance."""
-    return 2.0 * np.tan(np.radians(fov_degrees) / 2.0) / height

@@ -58,7 +58,8 @@ def scene_from_args(args) -> Scene:
                     target=parse_vector(args.target, "target") if args.target else cam.target,
                     up=parse_vector(args.up, "up") if args.up else cam.up,
                     fov=args.fov if args.fov is not None else cam.fov)
-    return Scene(name=scene.name, camera=camera, lights=scene.lights, params=RenderParams(**params),
+    return Scene(name=scene.name, description=scene.description, camera=camera, lights=scene.lights,
+                 params=RenderParams(**params),
                  method=args.method or scene.method,
                  shadows=scene.shadows if args.shadows is None else args.shadows,
                  width=args.width if args.width is not None else scene.width,
@@ -67,13 +68,16 @@ def scene_from_args(args) -> Scene:
 
 def cmd_render(args) -> int:
     from .gl import describe, headless_context
-    from .images import image_format, write_frame
+    from .images import ImageError, image_format, write_frame
     from .precision import check_precision
     from .renderer import Renderer
 
     scene = scene_from_args(args)
     out = Path(args.out) if args.out else Path(f"{scene.name}.png")
     image_format(out)
+    if out.is_dir() or not (out.parent if str(out.parent) else Path(".")).is_dir():
+        raise ImageError(f"cannot write {str(out)!r}: " + ("it is a folder" if out.is_dir() else
+                                                          f"folder {str(out.parent)!r} does not exist"))
     warning = check_precision(scene)      # deep zooms: say so rather than silently draw noise
     if warning:
         print(f"mandelbulb: warning: {warning}", file=sys.stderr)

@@ -41,7 +41,7 @@ class Parameter:
     def check(self, value):
         try:
             v = self.kind(value)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):   # OverflowError: int(inf) from a JSON Infinity
             raise ParameterError(f"{self.name} must be a number in [{self.low}, {self.high}], got {value!r}")
         if self.kind is int and float(value) != v:
             raise ParameterError(f"{self.name} must be an integer in [{self.low}, {self.high}], got {value!r}")
@@ -155,6 +155,8 @@ class Scene:
     def __post_init__(self):
         if self.method not in METHODS:
             raise ParameterError(f"method must be one of {', '.join(METHODS)}, got {self.method!r}")
+        if not isinstance(self.shadows, bool):      # "false" from a scene file would be truthy
+            raise ParameterError(f"shadows must be true or false, got {self.shadows!r}")
         for name in ("width", "height"):
             v = getattr(self, name)
             if not isinstance(v, int) or isinstance(v, bool) or not (1 <= v <= 16384):

@@ -297,6 +297,7 @@ class Renderer:
                         progress(done / work)
             elapsed[name] = query.elapsed
             if self.count_de:
+                self.ctx.memory_barrier(moderngl.BUFFER_UPDATE_BARRIER_BIT)   # shader writes -> read
                 self._de_counts[name] = int(np.frombuffer(self._counter.read(), "u4").sum(dtype=np.uint64))
         self.ctx.memory_barrier()
         previous_fbo.use()     # leave the caller's framebuffer bound (and ours free to release)

@@ -14,7 +14,15 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-SHADER_DIR = Path(__file__).resolve().parent.parent / "shaders"
+
+def _find_shader_dir() -> Path:
+    """app/shaders in an installed wheel (pyproject maps shaders/ there), else the repository's
+    top-level shaders/ (a source checkout or an editable install)."""
+    here = Path(__file__).resolve().parent
+    return here / "shaders" if (here / "shaders").is_dir() else here.parent / "shaders"
+
+
+SHADER_DIR = _find_shader_dir()
 
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
 # Mesa: "0:12(5): error: ...", NVIDIA: "0(12) : error C0000: ..."

@@ -108,3 +108,30 @@ def test_deep_zoom_is_reported_not_silent(tmp_path):
     assert "mandelbulb: warning: float32 runs out at this zoom" in r.stderr
     r = run_cli("render", "--width", "16", "--height", "16", "--out", str(tmp_path / "ok.png"))
     assert "warning" not in r.stderr
+
+
+@pytest.mark.parametrize("text,needle", [('{"params": {"steps": Infinity}}', "steps must be"),
+                                         ('{"shadows": "false"}', "shadows must be true or false")])
+def test_bad_scene_values_are_one_line(tmp_path, text, needle):
+    scene = tmp_path / "bad.json"
+    scene.write_text(text)
+    r = run_cli("render", "--scene", str(scene), "--width", "8", "--height", "8", "--out", str(tmp_path / "x.png"))
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and needle in r.stderr, r.stderr
+
+
+def test_output_that_is_a_folder_is_refused(tmp_path):
+    r = run_cli("render", "--width", "8", "--height", "8", "--out", str(tmp_path))
+    assert r.returncode == 2 and "use a .png or .exr" in r.stderr
+    folder = tmp_path / "d.png"
+    folder.mkdir()
+    r = run_cli("render", "--width", "8", "--height", "8", "--out", str(folder))
+    assert r.returncode == 2 and "it is a folder" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_scene_description_survives_into_the_file(tmp_path):
+    out = tmp_path / "f.exr"
+    assert main(["render", "--width", "8", "--height", "8", "--out", str(out)]) == 0
+    import OpenImageIO as oiio
+    meta = oiio.ImageBuf(str(out)).spec().getattribute("mandelbulb:scene")
+    assert "Figure 6.1 a" in meta
