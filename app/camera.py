@@ -13,6 +13,12 @@ from __future__ import annotations
 import numpy as np
 
 
+def pixel_angle(fov_degrees, height):
+    """Width of one pixel at unit distance along the view direction: 2 tan(fov / 2) / H (the shaders'
+    uPixelAngle; a pixel at distance t spans t * pixel_angle world units)."""
+    return 2.0 * np.tan(np.radians(fov_degrees) / 2.0) / height
+
+
 def normalize(v):
     v = np.asarray(v, dtype=np.float64)
     return v / np.linalg.norm(v, axis=-1, keepdims=True)

@@ -27,6 +27,13 @@ TINY = 1e-30
 #: the bounding ball used to skip rays is this much larger than bound_radius (hit shells
 #: of thickness alpha * t lie slightly outside the set)
 BOUND_MARGIN = 1.05
+
+
+def radii(power: float, bailout: float) -> dict[str, float]:
+    """The DE's derived radii, as shaders/de.glsl and march.glsl take them (uniform name -> value):
+    uBoundRadius R holds the set, beyond uFarRadius the DE is |p| - R, uBoundingRadius skips rays."""
+    R = bound_radius(power)
+    return {"uBoundRadius": R, "uFarRadius": min(2.0 * R, bailout), "uBoundingRadius": R * BOUND_MARGIN}
 DR_MAX = 1e30
 
 
@@ -34,8 +41,8 @@ def de(pos, power=8.0, iterations=10, bailout=2.0, dtype=np.float64):
     """Distance estimate for points `pos` (..., 3): a lower bound on the distance to the bulb."""
     pos = np.asarray(pos, dtype=dtype)
     p = dtype(power)
-    R = dtype(bound_radius(power))
-    far_radius = min(2.0 * R, bailout)
+    r = radii(power, bailout)
+    R, far_radius = dtype(r["uBoundRadius"]), r["uFarRadius"]
     r_pos = np.linalg.norm(pos, axis=-1)
     far = r_pos > far_radius
 
@@ -99,7 +106,7 @@ def march_rays(eye, dirs, params) -> tuple[np.ndarray, np.ndarray]:
     eye = np.asarray(eye, np.float64)
     dirs = np.asarray(dirs, np.float64).reshape(-1, 3)
     p = params
-    radius = bound_radius(p.power) * BOUND_MARGIN
+    radius = radii(p.power, p.bailout)["uBoundingRadius"]
     b = dirs @ eye
     disc = b * b - (eye @ eye - radius * radius)
     t_out = np.where(disc >= 0.0, -b + np.sqrt(np.maximum(disc, 0.0)), -1.0)

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .params import RenderParams, bound_radius
+from .de import radii
+from .params import RenderParams
 from .shaders import SHADER_DIR, load
 
 
@@ -12,10 +13,11 @@ def gpu_de(ctx, points, params: RenderParams, shader_dir=SHADER_DIR) -> np.ndarr
     pts = np.zeros((len(points), 4), dtype="f4")
     pts[:, :3] = points
     prog = ctx.compute_shader(load("de_probe.comp", shader_dir=shader_dir).text)
-    R = bound_radius(params.power)
-    for name, value in {"uPower": params.power, "uIterations": params.iterations, "uBailout": params.bailout,
-                        "uBoundRadius": R, "uFarRadius": min(2 * R, params.bailout), "uCount": len(pts)}.items():
-        prog[name].value = value
+    uniforms = {"uPower": params.power, "uIterations": params.iterations, "uBailout": params.bailout,
+                "uCount": len(pts), **radii(params.power, params.bailout)}
+    for name, value in uniforms.items():
+        if name in prog:            # uBoundingRadius belongs to march.glsl, not to the DE
+            prog[name].value = value
     inp, out = ctx.buffer(pts.tobytes()), ctx.buffer(reserve=max(4, 4 * len(pts)))
     try:
         inp.bind_to_storage_buffer(0)

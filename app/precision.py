@@ -88,7 +88,7 @@ def nearest_surface(scene: Scene) -> float:
 
 def pixel_angle(scene: Scene) -> float:
     """Pixel footprint per unit distance (the shader's uPixelAngle)."""
-    return 2.0 * math.tan(math.radians(scene.camera.fov) / 2.0) / scene.height
+    return float(cam.pixel_angle(scene.camera.fov, scene.height))
 
 
 def depth_noise(scene: Scene, t: float, measured: float | None = None) -> float:

@@ -20,8 +20,8 @@ import moderngl
 import numpy as np
 
 from . import camera as cam
-from .de import BOUND_MARGIN
-from .params import PARAMETERS, WORK_GROUP, Scene, bound_radius
+from . import de
+from .params import PARAMETERS, WORK_GROUP, Scene
 from .riding import THETA_SAFETY, ring_count
 from .shaders import SHADER_DIR, ProgramSource, ShaderError, load
 
@@ -230,12 +230,11 @@ class Renderer:
         c, p = scene.camera, scene.params
         f, r, u = cam.basis(c.eye, c.target, c.up)
         tan_half = math.tan(math.radians(c.fov) / 2.0)
-        R = bound_radius(p.power)
         values = {
             "uEye": tuple(c.eye), "uForward": tuple(f), "uRight": tuple(r), "uUp": tuple(u),
             "uTanHalfFov": tan_half, "uImageSize": (self.width, self.height),
-            "uPixelAngle": 2.0 * tan_half / self.height,
-            "uBoundRadius": R, "uFarRadius": min(2.0 * R, p.bailout), "uBoundingRadius": R * BOUND_MARGIN,
+            "uPixelAngle": float(cam.pixel_angle(c.fov, self.height)),
+            **de.radii(p.power, p.bailout),
             "uLightPosition": np.array([l.position for l in scene.lights], dtype="f4"),
             "uLightColor": np.array([l.color for l in scene.lights], dtype="f4"),
         }

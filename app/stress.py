@@ -162,14 +162,10 @@ def compare_methods(classic, accel, scene: Scene) -> dict:
     hit with alpha / 1000 comes that close to the set before accel's hit, i.e. accel passed a thin
     feature that classic shows.
 
-    Measured on llvmpipe (480 random 64 x 64 views, alpha 0.001 and 0.01, power 8 and 3): about
-    5e-5 of classic's hit pixels tunnel. Each is a thin feature that one march oversteps and the
-    other not, from different starting points (pass 2 resumes at the riding distance): Listing 2.1's
-    DE is not a strict lower bound near the set. Shrinking every riding ball by alpha t (riding only
-    outside the hit shell) left the count nearly unchanged (50 -> 43), so the riding test is not the
-    cause; classic oversteps as often (against a march with alpha / 100, 4.9% of hit pixels for
-    classic and 5.0% for accel)."""
-    from types import SimpleNamespace
+    Cause: Listing 2.1's DE is not a strict lower bound near the set, so a ball of radius DE can
+    hold a thin feature that a secondary ray rides through. Shrinking the balls by alpha t barely
+    helps (50 -> 43 on 480 llvmpipe views); riding in balls of k x DE does (`riding_factor`; README:
+    1.9e-4 of hits at k = 1, 2.0e-5 at k = 0.75, where classic passes accel's surfaces as often)."""
 
     from .de import de
 
@@ -220,7 +216,7 @@ def zoom_limit_measurement(ctx, renderer, size: int, noise: float) -> list[dict]
         ref, _ = march_float64(s, i=ii, j=jj)
         got = frame.depth[jj, ii].astype(np.float64)
         both = np.isfinite(ref) & np.isfinite(got)
-        footprint = ref[both] * 2 * math.tan(math.radians(s.camera.fov) / 2) / size
+        footprint = ref[both] * cam.pixel_angle(s.camera.fov, size)
         err_px = float(np.median(np.abs(got[both] - ref[both]) / footprint)) if both.any() else None
         rows.append({"distance": delta, "depth_error_px_median": err_px,
                      "warning_exact_float32": check_precision(s) is not None,

@@ -3,12 +3,15 @@ GL errors around every test that uses it; the --regen-golden flag; seeded random
 
 from __future__ import annotations
 
+import shutil
+
 import numpy as np
 import pytest
 
 from app.gl import headless_context
-from app.params import Camera, RenderParams, Scene, load_scene
+from app.params import RenderParams, Scene, load_scene
 from app.renderer import Renderer
+from app.shaders import SHADER_DIR
 
 
 def pytest_addoption(parser):
@@ -28,6 +31,14 @@ def ctx(gl_context):
     gl_context.error  # clear any stale error
     yield gl_context
     assert gl_context.error == "GL_NO_ERROR"
+
+
+@pytest.fixture
+def shader_copy(tmp_path):
+    """A scratch copy of shaders/ to break, extend with probe files, or hot-reload."""
+    root = tmp_path / "shaders"
+    shutil.copytree(SHADER_DIR, root)
+    return root
 
 
 @pytest.fixture

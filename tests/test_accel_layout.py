@@ -22,13 +22,9 @@ void main() {
 
 
 @pytest.mark.parametrize("block", [3, 5])
-def test_std430_layout_matches_numpy_dtype(ctx, tmp_path, block):
-    from app.shaders import SHADER_DIR
-    import shutil
-    root = tmp_path / "shaders"
-    shutil.copytree(SHADER_DIR, root)
-    (root / "probe.comp").write_text(PROBE)
-    prog = ctx.compute_shader(load("probe.comp", {"ACCELERATION_BLOCK_SIZE": block}, shader_dir=root).text)
+def test_std430_layout_matches_numpy_dtype(ctx, shader_copy, block):
+    (shader_copy / "probe.comp").write_text(PROBE)
+    prog = ctx.compute_shader(load("probe.comp", {"ACCELERATION_BLOCK_SIZE": block}, shader_dir=shader_copy).text)
     n, dtype = 5, accel_dtype(block)
     buf = ctx.buffer(reserve=n * dtype.itemsize + 64)       # slack: a wrong stride would write past n
     buf.write(np.full((n * dtype.itemsize + 64) // 4, 0xFFFFFFFF, "u4").tobytes())

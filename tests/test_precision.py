@@ -2,7 +2,6 @@
 it warns and not where it is silent (against the float64 march)."""
 
 import dataclasses
-import math
 
 import numpy as np
 import pytest

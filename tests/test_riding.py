@@ -117,7 +117,7 @@ def test_sin_theta_is_precise_for_tiny_angles():
     assert riding.sin_theta_between((0.0, 0.0), delta) == pytest.approx(exact, rel=1e-9)
 
 
-def test_gpu_riding_functions_match_numpy(ctx, rng):
+def test_gpu_riding_functions_match_numpy(ctx, rng, shader_copy):
     """shaders/riding.glsl computes what app/riding.py computes (float32 vs float64)."""
     n = 4096
     r_prev = rng.uniform(0.01, 2.0, n)
@@ -126,7 +126,7 @@ def test_gpu_riding_functions_match_numpy(ctx, rng):
     t_cur = t_prev + r_prev
     theta = 10.0 ** rng.uniform(-5, -0.5, n)
     inputs = np.stack([t_prev, r_prev, t_cur, r_cur, np.sin(theta), np.cos(theta)], axis=1).astype("f4")
-    src = load("tests/probe_riding.comp", shader_dir=_shader_dir_with_probe(
+    (shader_copy / "probe_riding.comp").write_text(
         """#version 430
 layout(local_size_x = 64) in;
 #include "riding.glsl"
@@ -138,7 +138,8 @@ void main() {
     for (int k = 0; k < 6; k++) v[k] = inputs[6u * i + uint(k)];
     bool pass = neckPasses(v[0], v[1], v[2], v[3], v[4], v[5]);
     outputs[i] = vec2(pass ? 1.0 : 0.0, farExit(v[2], v[3], v[4], v[5]));
-}"""))
+}""")
+    src = load("probe_riding.comp", shader_dir=shader_copy)
     prog = ctx.compute_shader(src.text)
     inp = ctx.buffer(inputs.tobytes())
     out = ctx.buffer(reserve=n * 8)
@@ -154,19 +155,3 @@ void main() {
     np.testing.assert_allclose(got[hit, 1], want_exit[hit], rtol=1e-4, atol=1e-5)
     for b in (prog, inp, out):
         b.release()
-
-
-def _shader_dir_with_probe(text):
-    """A temporary shader tree: the real shaders/ plus one probe file (tests/probe_riding.comp)."""
-    import shutil
-    import tempfile
-    from pathlib import Path
-
-    from app.shaders import SHADER_DIR
-
-    root = Path(tempfile.mkdtemp(prefix="mandelbulb-probe-"))
-    shutil.copytree(SHADER_DIR, root, dirs_exist_ok=True)
-    (root / "tests").mkdir()
-    (root / "tests" / "probe_riding.comp").write_text(text)
-    # includes are resolved relative to the shader root
-    return root

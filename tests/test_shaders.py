@@ -1,21 +1,13 @@
 """Shader loading: includes nest, cycles are errors, compile errors name shaders/FILE:LINE."""
 
-import shutil
 
 import numpy as np
 
 import pytest
 
 from app.renderer import Renderer
-from app.shaders import SHADER_DIR, ShaderError, load
+from app.shaders import ShaderError, load
 from conftest import small_scene
-
-
-@pytest.fixture
-def shader_copy(tmp_path):
-    root = tmp_path / "shaders"
-    shutil.copytree(SHADER_DIR, root)
-    return root
 
 
 def test_includes_nest_and_record_files():

@@ -29,7 +29,6 @@ from app.images import read_image
 from app.navigation import MIN_DE, SPEED_RANGE, orbit
 from app.params import RenderParams, load_scene, scene_from_dict
 from app.renderer import Renderer
-from app.shaders import SHADER_DIR
 from app.viewer import POLL_INTERVAL_S, Viewer, bindings_markdown
 
 SIZE = 64
@@ -347,11 +346,10 @@ def test_print_scene_key_prints_a_scene_file_that_renders_the_same_view(open_vie
     assert np.mean(np.abs(again.color - live.color) > 1e-3) < 0.002   # float rounding of the printed vectors
 
 
-def test_hot_reload_keeps_the_last_good_program_and_uses_the_fixed_one(open_viewer, tmp_path, capsys):
+def test_hot_reload_keeps_the_last_good_program_and_uses_the_fixed_one(open_viewer, shader_copy, capsys):
     """Break de.glsl (an included file): within 0.5 s the error names shaders/de.glsl and its line, the
     old programs keep drawing; fix it as a sphere of radius 0.5: the new program draws the sphere."""
-    shaders = tmp_path / "shaders"
-    shutil.copytree(SHADER_DIR, shaders)
+    shaders = shader_copy
     viewer = open_viewer(shader_dir=shaders)
     good = shown(viewer)
     de_glsl = shaders / "de.glsl"
