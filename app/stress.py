@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import camera as cam
-from .params import Camera, RenderParams, Scene, bound_radius, load_scene
+from .params import PARAMETERS, Camera, RenderParams, Scene, bound_radius, load_scene
 from .precision import FRONT_CENTRE_SURFACE, check_precision, march_float64, measure_depth_noise, \
     resolution_limit
 
@@ -228,6 +228,8 @@ def zoom_limit_measurement(ctx, renderer, size: int, noise: float) -> list[dict]
 def add_arguments(parser) -> None:
     parser.add_argument("--size", type=int, default=256, help="image side of the stress cases (default 256)")
     parser.add_argument("--views", type=int, default=48, help="random views for the accel-vs-classic check")
+    parser.add_argument("--methods", default="accel3,accel5",
+                        help="accel methods checked against classic for tunnelling (bench labels, e.g. accel3@0.75)")
     parser.add_argument("--big", default="7680x4320", help="one large tiled frame, WxH ('none' to skip)")
     parser.add_argument("--out", help="JSON results file (default: mandelbulb-stress-NNN.json here, a new name)")
     parser.add_argument("--replace", action="store_true", help="allow --out to overwrite a file")
@@ -252,7 +254,7 @@ def random_views(n: int, size: int, seed: int = 5) -> list[Scene]:
 def run(args) -> int:
     from pathlib import Path
 
-    from .bench import _check_target, gpu_info, write_json
+    from .bench import _check_target, configure, gpu_info, parse_methods, write_json
     from .cli import UserError
     from .gl import describe, headless_context
     from .images import unique_path
@@ -267,6 +269,9 @@ def run(args) -> int:
             assert len(big) == 2 and 1 <= min(big) and max(big) <= 16384
         except (ValueError, AssertionError):
             raise UserError(f"--big must be WxH (e.g. 7680x4320) or none, got {args.big!r}") from None
+    accel_methods = parse_methods(args.methods)
+    if any(m.method != "accel" for m in accel_methods):
+        raise UserError("--methods lists accel methods only (classic is what they are checked against)")
     out = Path(args.out) if args.out else Path(unique_path(Path("."), "mandelbulb-stress", (".json",)) + ".json")
     _check_target(out, args.replace)
     ctx = headless_context(args.gpu)
@@ -290,26 +295,33 @@ def run(args) -> int:
     methods = []
     for k, view in enumerate(random_views(args.views, args.size)):
         renderer.resize(view.width, view.height)
-        frames = {}
-        for label, m, b in (("classic", "classic", 3), ("accel3", "accel", 3), ("accel5", "accel", 5)):
-            s = dataclasses.replace(view, method=m, params=dataclasses.replace(view.params, block=b))
-            renderer.render(s)
-            frames[label] = renderer.read()
-        for label in ("accel3", "accel5"):
-            c = compare_methods(frames["classic"], frames[label], view)
-            c.update(view=k, method=label, alpha=view.params.alpha, failures=[])
+        renderer.render(dataclasses.replace(view, method="classic"))
+        classic = renderer.read()
+        for m in accel_methods:
+            renderer.render(configure(view, m, view.shadows, view.width, view.height))
+            accel = renderer.read()
+            c = compare_methods(classic, accel, view)
+            # the same check with the roles swapped: how often classic passes a surface that accel
+            # shows, i.e. the float32 noise floor of the check itself
+            reverse = compare_methods(accel, classic, view)
+            c.update(view=k, method=m.label, alpha=view.params.alpha, failures=[],
+                     reverse_tunnelled_pixels=reverse["tunnelled_pixels"], accel_hits=reverse["classic_hits"])
             methods.append(c)
         progress(f"[view {k + 1}/{args.views}] accel vs classic")
     tunnelling = {}
-    for label in ("accel3", "accel5"):
-        rows = [m for m in methods if m["method"] == label]
-        hits = sum(m["classic_hits"] for m in rows)
-        frac = sum(m["tunnelled_pixels"] for m in rows) / max(hits, 1)
-        tunnelling[label] = {"tunnelled_fraction": frac, "behind_fraction": sum(m["behind_pixels"] for m in rows)
-                             / max(hits, 1), "classic_hits": hits,
-                             "failures": [f"{label} tunnels through thin features on {frac:.2g} of classic's hits "
-                                          f"(> {TUNNELLED_MAX_FRACTION:g})"] if frac > TUNNELLED_MAX_FRACTION else []}
-        failures += bool(tunnelling[label]["failures"])
+    for m in accel_methods:
+        rows = [r for r in methods if r["method"] == m.label]
+        hits = sum(r["classic_hits"] for r in rows)
+        frac = sum(r["tunnelled_pixels"] for r in rows) / max(hits, 1)
+        floor = sum(r["reverse_tunnelled_pixels"] for r in rows) / max(sum(r["accel_hits"] for r in rows), 1)
+        tunnelling[m.label] = {
+            "riding_factor": m.riding_factor if m.riding_factor is not None else PARAMETERS["riding_factor"].default,
+            "tunnelled_fraction": frac, "classic_passes_accel_fraction": floor,
+            "behind_fraction": sum(r["behind_pixels"] for r in rows) / max(hits, 1), "classic_hits": hits,
+            "failures": [f"{m.label} tunnels through thin features on {frac:.2g} of classic's hits "
+                         f"(> {TUNNELLED_MAX_FRACTION:g}; classic passes accel's surfaces on {floor:.2g})"]
+            if frac > TUNNELLED_MAX_FRACTION else []}
+        failures += bool(tunnelling[m.label]["failures"])
     big_result = None
     if big is not None:
         s = dataclasses.replace(load_scene("front"), width=big[0], height=big[1])
@@ -330,11 +342,14 @@ def run(args) -> int:
             "cases": results, "accel_vs_classic": methods, "tunnelling": tunnelling, "big_frame": big_result, "zoom": zoom,
             "failed": failures, "seconds": time.perf_counter() - started}
     write_json(data, out)
-    worst = max((t["tunnelled_fraction"] for t in tunnelling.values()), default=0.0)
     print(f"mandelbulb stress on {describe(ctx)}: {len(results)} cases, {len(methods)} accel-vs-classic "
           f"comparisons{', one ' + 'x'.join(map(str, big)) + ' frame' if big else ''}: {failures} failed.")
     print(f"GPU depth noise {noise:.2g} world units: at 960 x 960 (fov 45, alpha 0.001) float32 runs out "
-          f"within {limit_960:.2g} of the surface; accel tunnels on {worst:.2g} of classic's hits.")
+          f"within {limit_960:.2g} of the surface.")
+    for label, t in tunnelling.items():
+        print(f"{label} (riding factor {t['riding_factor']:g}): passes a surface that classic shows on "
+              f"{t['tunnelled_fraction']:.2g} of classic's hits; classic passes one that accel shows on "
+              f"{t['classic_passes_accel_fraction']:.2g} of accel's (the check's own float32 floor).")
     for r in results + list(tunnelling.values()) + ([big_result] if big_result else []):
         for f in r["failures"]:
             print(f"FAIL {r.get('case', 'accel vs classic')}: {f}")
