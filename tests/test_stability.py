@@ -119,3 +119,14 @@ def test_tunnelling_check_finds_a_tunnel():
     assert r["behind_pixels"] == np.isfinite(depth).sum()
     assert r["tunnelled_pixels"] >= 0.9 * r["behind_pixels"]
     assert stress.compare_methods(classic, classic, view)["behind_pixels"] == 0
+
+
+def test_stress_methods_are_accel_only(capsys):
+    """classic is the yardstick of the tunnelling check, so listing it is a one-line user error."""
+    from app.cli import main
+
+    assert main(["stress", "--methods", "accel3,classic"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "accel methods only" in err[0]
+    assert main(["stress", "--methods", "accel4"]) == 2
+    assert "unknown method" in capsys.readouterr().err
