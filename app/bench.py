@@ -33,6 +33,7 @@ import itertools
 import json
 import math
 import os
+import signal
 import sys
 import tempfile
 import time
@@ -233,6 +234,7 @@ class Bench:
         self._Renderer = Renderer
         self._renderers: dict[tuple, object] = {}
         self.progress = progress or Progress(0)
+        self.partial: dict = {}   # what run_table / run_sweep has measured so far (kept on interrupt)
 
     def renderer(self, counting: bool = False, define: str | None = None):
         key = (counting, define)
@@ -303,6 +305,7 @@ class Progress:
 def run_table(bench: Bench, scenes: list[Scene], methods: list[Method], shadow_modes: list[bool],
               params: dict, skips: bool) -> dict:
     configs, references, skip_rows = [], [], []
+    bench.partial = {"configurations": configs, "references": references, "skips": skip_rows}
     for scene in scenes:
         for shadows in shadow_modes:
             base = configure(scene, methods[0], shadows, bench.width, bench.height, **params)
@@ -334,7 +337,7 @@ def run_table(bench: Bench, scenes: list[Scene], methods: list[Method], shadow_m
             del rows, classic
         if skips:
             skip_rows += measure_skips(bench, scene, params)
-    return {"configurations": configs, "references": references, "skips": skip_rows}
+    return bench.partial
 
 
 def measure_skips(bench: Bench, scene: Scene, params: dict) -> list[dict]:
@@ -375,6 +378,7 @@ def run_sweep(bench: Bench, scenes: list[Scene], methods: list[Method], shadows:
     by_label = {m.label: m for m in methods}
     settings = sweep_settings(alphas, steps, iterations, methods)
     configs, references = [], []
+    bench.partial = {"configurations": configs, "references": references, "settings": settings}
     for scene in scenes:
         base = configure(scene, methods[0], shadows, bench.width, bench.height, **params)
         ref_scene = reference_scene(base, alpha=min(alphas), iterations=max(iterations))
@@ -390,7 +394,7 @@ def run_sweep(bench: Bench, scenes: list[Scene], methods: list[Method], shadows:
             configs.append({"scene": scene.name, "shadows": shadows, **st, "params": dataclasses.asdict(s.params),
                             **result, "error_vs_reference": bench.compare(frame, s, ref, ref_scene)})
             bench.progress.step(f"{scene.name} {_setting_label(st)}: {_f(result['ms']['median'])} ms")
-    return {"configurations": configs, "references": references, "settings": settings}
+    return bench.partial
 
 
 def _setting_label(st: dict) -> str:
@@ -696,16 +700,26 @@ def run(args) -> int:
     started = datetime.datetime.now(datetime.timezone.utc)
     from .precision import measure_depth_noise
     noise = measure_depth_noise(ctx)
+    # Ctrl-C or a SIGTERM (e.g. from `timeout`) keeps what was measured: it is written, marked incomplete
+    previous_sigterm = signal.signal(signal.SIGTERM, _interrupt)
+    interrupted = False
     try:
         if args.sweep:
             result = run_sweep(bench, scenes, methods, shadow_modes[0], params, alphas, steps, iterations)
         else:
             result = run_table(bench, scenes, methods, shadow_modes, params, args.skips)
+    except KeyboardInterrupt:
+        interrupted, result = True, bench.partial
     finally:
+        signal.signal(signal.SIGTERM, previous_sigterm)
         bench.release()
         progress.close()
+    if interrupted:
+        sys.stderr.write(f"mandelbulb: interrupted after {progress.done} of {n_cfg} steps; "
+                         f"writing what was measured\n")
     data = {
         "mandelbulb_bench": 1, "mode": "sweep" if args.sweep else "table",
+        "complete": not interrupted, "steps_done": progress.done, "steps_planned": n_cfg,
         "gpu": gpu_info(ctx), "driver": ctx.info.get("GL_VERSION"), "device": describe(ctx),
         "resolution": [args.width, args.height], "frames": frames, "warmup": args.warmup,
         "started_utc": started.isoformat(timespec="seconds"), "command": ["mandelbulb", *sys.argv[1:]],
@@ -722,7 +736,8 @@ def run(args) -> int:
         **result,
     }
     header = (f"mandelbulb bench on {describe(ctx)}, {args.width} x {args.height}, median of {frames} frames "
-              f"after {args.warmup} warm-up frames.\nReference: {data['reference']}.")
+              f"after {args.warmup} warm-up frames.\nReference: {data['reference']}."
+              + (f"\n**Incomplete**: interrupted after {progress.done} of {n_cfg} steps." if interrupted else ""))
     if args.sweep:
         points = aggregate_sweep(result["configurations"], result["settings"], args.error, args.cost)
         verdict = defaults_verdict(points)
@@ -738,4 +753,8 @@ def run(args) -> int:
     write_json(data, out)
     print(text)
     print(f"\nwrote {out}" + (f" and {plot}" if plot is not None else ""))
-    return 0
+    return 130 if interrupted else 0
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
