@@ -369,8 +369,10 @@ def measure_skips(bench: Bench, scene: Scene, params: dict) -> list[dict]:
 
 # -- sweep mode ------------------------------------------------------------------------------------
 def sweep_settings(alphas, steps, iterations, methods: list[Method]) -> list[dict]:
+    """Every combination; the methods vary fastest, so an interrupted sweep has compared them all
+    at each setting it reached."""
     return [{"alpha": a, "steps": s, "iterations": it, "method": m.label}
-            for m, a, s, it in itertools.product(methods, alphas, steps, iterations)]
+            for a, s, it, m in itertools.product(alphas, steps, iterations, methods)]
 
 
 def run_sweep(bench: Bench, scenes: list[Scene], methods: list[Method], shadows: bool, params: dict,
@@ -379,15 +381,20 @@ def run_sweep(bench: Bench, scenes: list[Scene], methods: list[Method], shadows:
     settings = sweep_settings(alphas, steps, iterations, methods)
     configs, references = [], []
     bench.partial = {"configurations": configs, "references": references, "settings": settings}
+    refs = {}
     for scene in scenes:
         base = configure(scene, methods[0], shadows, bench.width, bench.height, **params)
         ref_scene = reference_scene(base, alpha=min(alphas), iterations=max(iterations))
         ref = bench.counted_frame(ref_scene)
+        refs[scene.name] = (ref, ref_scene)
         references.append({"scene": scene.name, "shadows": shadows, "params": dataclasses.asdict(ref_scene.params),
                            "de_per_pixel": de_per_pixel(ref.de_evaluations, bench.width, bench.height)})
         bench.progress.step(f"{scene.name} reference")
-        for st in settings:
-            m = by_label[st["method"]]
+    # setting by setting, every scene for each: an interrupted sweep leaves whole settings
+    for st in settings:
+        m = by_label[st["method"]]
+        for scene in scenes:
+            ref, ref_scene = refs[scene.name]
             s = configure(scene, m, shadows, bench.width, bench.height,
                           **{**params, "alpha": st["alpha"], "steps": st["steps"], "iterations": st["iterations"]})
             result, frame = bench.measure(s)
@@ -403,11 +410,15 @@ def _setting_label(st: dict) -> str:
 
 def aggregate_sweep(configs: list[dict], settings: list[dict], error: str, cost: str) -> list[dict]:
     """One point per setting: cost (mean over scenes of the median GPU ms, or of DE evaluations per
-    pixel) and error (mean over scenes), with `pareto` marking the non-dominated points."""
+    pixel) and error (mean over scenes), with `pareto` marking the non-dominated points. A setting
+    not measured on every scene (an interrupted sweep) is no point: its cost and error are None."""
     key, lower_better = ERROR_METRICS[error]
+    n_scenes = len({c["scene"] for c in configs})
     points = []
     for st in settings:
         rows = [c for c in configs if all(c[k] == st[k] for k in ("alpha", "steps", "iterations", "method"))]
+        if len(rows) < n_scenes:
+            rows = []
         costs = [c["ms"]["median"] if cost == "time" else c["de_per_pixel"]["total"] for c in rows]
         errs = [c["error_vs_reference"][key] for c in rows]
         errs = [(-e if not lower_better else e) for e in errs if e is not None and math.isfinite(e)]

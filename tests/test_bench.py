@@ -173,26 +173,27 @@ def test_methods_may_carry_a_riding_factor():
 
 def test_an_interrupted_sweep_keeps_what_it_measured(tmp_path, capsys, monkeypatch):
     """Ctrl-C (or `timeout`'s SIGTERM) in the middle of a sweep: exit 130, the JSON and the plot are
-    written from the settings measured so far, marked incomplete; unmeasured settings are no points."""
+    written from the settings measured so far, marked incomplete; a setting measured on only some of
+    the scenes is no point (its mean would be over other scenes than the rest's)."""
     pytest.importorskip("matplotlib")
     measure, calls = bench.Bench.measure, []
 
     def interrupt_on_third(self, scene, define=None):
         calls.append(scene)
-        if len(calls) == 3:
+        if len(calls) == 4:
             raise KeyboardInterrupt
         return measure(self, scene, define)
 
     monkeypatch.setattr(bench.Bench, "measure", interrupt_on_third)
     out = tmp_path / "s.json"
-    assert main(["bench", "--sweep", "--scenes", "front", "--width", "16", "--height", "16", "--frames", "1",
+    assert main(["bench", "--sweep", "--scenes", "front,cave", "--width", "16", "--height", "16", "--frames", "1",
                  "--sweep-alpha", "0.001,0.01", "--sweep-steps", "50", "--sweep-iterations", "10",
                  "--methods", "classic,accel3", "--error", "depth_median", "--out", str(out)]) == 130
     text = capsys.readouterr()
-    assert "interrupted after 3 of 5 steps" in text.err and "**Incomplete**" in text.out
+    assert "interrupted after 5 of 10 steps" in text.err and "**Incomplete**" in text.out
     data = json.loads(out.read_text())
-    assert data["complete"] is False and len(data["configurations"]) == 2
+    assert data["complete"] is False and len(data["configurations"]) == 3
     measured = [p for p in data["sweep"]["points"] if p["cost"] is not None]
-    assert len(measured) == 2 and all(p["method"] == "classic" for p in measured)
+    assert [(p["method"], p["alpha"]) for p in measured] == [("classic", 0.001)]   # accel3 got one scene
     assert not any(p["pareto"] for p in data["sweep"]["points"] if p["cost"] is None)
     assert out.with_suffix(".png").stat().st_size > 1000
