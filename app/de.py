@@ -68,8 +68,10 @@ def de(pos, power=8.0, iterations=10, bailout=2.0, dtype=np.float64):
                                               np.cos(theta)], axis=-1) + pos
             dr = np.where(active, dr_new, dr).astype(dtype)
             z = np.where(active[..., None], z_new, z).astype(dtype)
-        # as in Listing 2.1, r is the length measured at the top of the last pass; r = 0 (the
-        # origin's orbit) becomes TINY so the DE is strictly negative there (inside)
+        # an orbit that never escaped pairs |z| and dr of the same iterate (Listing 2.1 would use
+        # |z| from the top of the last pass); r = 0 (the origin's orbit) becomes TINY so the DE is
+        # strictly negative there (inside)
+        r = np.where(active, np.linalg.norm(z, axis=-1), r)
         r = np.maximum(r, TINY)
         d = 0.5 * np.log(r) * r / dr
     return np.where(far, r_pos - R, d).astype(dtype)

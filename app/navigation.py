@@ -34,9 +34,10 @@ POLE_MARGIN = math.radians(1.0)
 #: Eq. 5.3's translationSpeed, per second: the fraction of DE(camera) travelled per second
 DEFAULT_SPEED = 1.0
 SPEED_RANGE = (0.01, 100.0)
-#: closest approach, world units: the shader's float32 DE differs from the float64 one by ~1e-5
-#: near the surface (measured on llvmpipe), so nearer than this the image is noise
-MIN_DE = 1e-5
+#: closest approach (the DE at the camera, world units): the shader's float32 DE differs from the
+#: float64 one by ~1e-5 near the surface (llvmpipe), and from DE ~1e-5 (about 4e-5 away at the front
+#: view's centre) a 50-step march no longer reaches the surface (51-53 steps, float64)
+MIN_DE = 1e-4
 
 
 def orbit(position, up, azimuth: float, elevation: float, pole_margin: float = POLE_MARGIN) -> np.ndarray:

@@ -67,7 +67,7 @@ PARAMETERS: dict[str, Parameter] = {p.name: p for p in [
               "exponent p of the Mandelbulb z -> z^p + c (Listing 2.1)", "uPower"),
     Parameter("bailout", "Bailout", float, 2.0, 2.0, 64.0,
               "escape radius of the iteration in the distance estimator", "uBailout"),
-    Parameter("riding_factor", "(ours)", float, 1.0, 0.5, 1.0,
+    Parameter("riding_factor", "(ours)", float, 0.8, 0.5, 1.0,
               "accel: secondary rays ride in balls of radius riding_factor x DE; below 1 allows for the DE "
               "over-estimating near the set (fewer rays pass thin features, fewer evaluations saved)",
               "uRidingFactor"),
@@ -96,7 +96,7 @@ class RenderParams:
     block: int = 3
     power: float = 8.0
     bailout: float = 2.0
-    riding_factor: float = 1.0
+    riding_factor: float = 0.8
 
     def __post_init__(self):
         for f in dataclasses.fields(self):

@@ -157,5 +157,6 @@ def measure_depth_noise(ctx, *, size: int = 32, renderer_factory=None) -> float:
     return float(np.median(err)) if err.size else math.inf
 
 
-#: a surface point (float64 DE 6e-11) within 0.03 deg of the front view's centre ray, |p| = 0.868
-FRONT_CENTRE_SURFACE = (0.0, -0.82947956, 0.25522448)
+#: a surface point (float64 DE 2e-10) on the front view's centre ray (the first sign change of the
+#: DE along it, bisected), |p| = 0.868
+FRONT_CENTRE_SURFACE = (0.0, -0.8295655, 0.25422169)

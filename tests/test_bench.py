@@ -159,13 +159,13 @@ def test_bad_arguments_are_user_errors(capsys):
 def test_methods_may_carry_a_riding_factor():
     from app.bench import configure, parse_methods
     from app.cli import UserError
-    from app.params import load_scene
+    from app.params import PARAMETERS, load_scene
 
     ms = parse_methods("classic,accel3@0.75,accel5")
     assert [m.label for m in ms] == ["classic", "accel3@0.75", "accel5"]
     s = configure(load_scene("front"), ms[1], True, 8, 8)
     assert s.method == "accel" and s.params.block == 3 and s.params.riding_factor == 0.75
-    assert configure(load_scene("front"), ms[2], True, 8, 8).params.riding_factor == 1.0
+    assert configure(load_scene("front"), ms[2], True, 8, 8).params.riding_factor == PARAMETERS["riding_factor"].default
     for bad in ("classic@0.5", "accel3@2", "accel4"):
         with pytest.raises(UserError):
             parse_methods(bad)

@@ -57,8 +57,23 @@ def test_bound_radius_contains_the_set(rng):
         assert (de(c, power, iterations=40, bailout=64) > 0).all()
 
 
+def test_an_orbit_that_never_escapes_pairs_z_and_dr_of_the_same_iterate(rng):
+    """Listing 2.1 measures r at the top of a pass and updates dr at its end; an orbit that runs out
+    of iterations leaves r one iterate behind dr, an estimate p r^(p-1) times too small. With one
+    iteration that is (r - 1) / 18 or so everywhere inside the bailout ball, and the hit test
+    DE < alpha t fires up to 0.9 units from the bulb. Fixed: |z| and dr of the same iterate."""
+    c = rng.normal(size=(2000, 3))
+    c *= (rng.uniform(1.2, 1.99, 2000) / np.linalg.norm(c, axis=1))[:, None]
+    one, two = de(c, 8.0, iterations=1), de(c, 8.0, iterations=2)
+    # every such point escapes in the second pass, so one iteration and two give the same estimate
+    assert np.allclose(one, two, rtol=1e-12)
+    assert (one > 0.8 * (np.linalg.norm(c, axis=1) - bound_radius(8.0)) - 0.05).all()   # of the order of the distance
+    listing = de_listing_2_1(c, 8.0, iterations=1)
+    assert (listing < 0.1 * one).all() and listing.max() < 0.004         # the stale pairing
+
+
 @pytest.mark.parametrize("params", [RenderParams(), RenderParams(power=3.0, iterations=20, bailout=16.0),
-                                    RenderParams(power=12.5, iterations=4)])
+                                    RenderParams(power=12.5, iterations=4), RenderParams(iterations=1)])
 def test_gpu_de_matches_cpu_de(ctx, rng, params):
     """shaders/de.glsl and app/de.py agree (float32 GPU vs float64 CPU). Near and inside the set
     the iteration is chaotic and float32 orbits drift from float64 ones, so values are compared
