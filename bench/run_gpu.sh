@@ -1,23 +1,21 @@
 #!/usr/bin/env bash
 # The GPU measurements of bench/results/, in priority order, each under its own time cap so that one
 # device call (at most 600 s) brings back whatever finished; bench writes what it measured when its
-# cap's SIGTERM arrives (marked "complete": false). Usage: bench/run_gpu.sh OUT_DIR [RIDING_FACTOR]
+# cap's SIGTERM arrives (marked "complete": false). Usage: bench/run_gpu.sh OUT_DIR
+# accel3 / accel5 are the shipped riding factor (params.py); accel3@1 is the thesis' rule (k = 1).
 set -uo pipefail
-out=${1:?usage: bench/run_gpu.sh OUT_DIR [RIDING_FACTOR]}
-k=${2:-0.8}
+out=${1:?usage: bench/run_gpu.sh OUT_DIR}
 mkdir -p "$out"
 nvidia-smi --query-gpu=name,driver_version --format=csv,noheader > "$out/gpu.txt" 2>&1
 cap() { local s=$1; shift; timeout -s TERM "$s" "$@"; echo "rc=$? $*" >> "$out/rc.txt"; }
 # 1. tunnelling against the riding factor (48 random views, no big frame)
-cap 60 python3 -m app stress --big none --methods "accel3,accel5,accel3@0.9,accel3@$k,accel5@$k,accel3@0.75" \
+cap 60 python3 -m app stress --big none --methods "accel3@1,accel5@1,accel3@0.9,accel3,accel5,accel3@0.75" \
   --out "$out/stress-riding.json" > "$out/stress-riding.md" 2> "$out/stress-riding.log"
 # 2. the sweep: time against error, two scenes, shadows on
-cap 290 python3 -m app bench --sweep --scenes front,cave --frames 5 \
-  --methods "classic,accel3,accel5,accel3@$k" --out "$out/sweep.json" --plot "$out/sweep.png" \
-  > "$out/sweep.md" 2> "$out/sweep.log"
-# 3. Table 6.1 with the skips; accel3 at riding factor 1 (the thesis) and k
-cap 170 python3 -m app bench --frames 10 --methods "classic,accel3,accel5,accel3@$k" \
+cap 290 python3 -m app bench --sweep --scenes front,cave --frames 5 --methods "classic,accel3,accel5,accel3@1" \
+  --out "$out/sweep.json" --plot "$out/sweep.png" > "$out/sweep.md" 2> "$out/sweep.log"
+# 3. Table 6.1 with the skips
+cap 170 python3 -m app bench --frames 10 --methods "classic,accel3,accel5,accel3@1" \
   --out "$out/table.json" > "$out/table.md" 2> "$out/table.log"
-# 4. the full stress run (cases, 7680x4320) at riding factor k
-cap 40 python3 -m app stress --methods "accel3@$k,accel5@$k" --out "$out/stress.json" \
-  > "$out/stress.md" 2> "$out/stress.log"
+# 4. the full stress run (cases, 7680x4320) at the shipped settings
+cap 40 python3 -m app stress --out "$out/stress.json" > "$out/stress.md" 2> "$out/stress.log"
