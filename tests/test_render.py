@@ -146,5 +146,5 @@ def test_riding_factor_trades_saved_evaluations_for_fewer_passed_features(gl_con
             passed[k] += stress.compare_methods(frames["classic"], frames["accel"], view)["tunnelled_pixels"]
             evaluations[k] += frames["accel"].de_evaluations["pass1"] + frames["accel"].de_evaluations["pass2"]
     r.release()
-    assert passed[0.75] < 0.5 * passed[1.0]          # measured here: 14 vs 136 of ~700k hit pixels
+    assert passed[0.75] < 0.5 * passed[1.0]          # measured here: 22 vs 146 of ~700k hit pixels
     assert evaluations[0.75] > evaluations[1.0]
