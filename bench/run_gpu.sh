@@ -9,13 +9,13 @@ mkdir -p "$out"
 nvidia-smi --query-gpu=name,driver_version --format=csv,noheader > "$out/gpu.txt" 2>&1
 cap() { local s=$1; shift; timeout -s TERM "$s" "$@"; echo "rc=$? $*" >> "$out/rc.txt"; }
 # 1. tunnelling against the riding factor (48 random views, no big frame)
-cap 50 python3 -m app stress --big none --methods "accel3@1,accel5@1,accel3@0.9,accel3,accel5,accel3@0.75" \
+cap 45 python3 -m app stress --big none --methods "accel3@1,accel5@1,accel3@0.9,accel3,accel5,accel3@0.75" \
   --out "$out/stress-riding.json" > "$out/stress-riding.md" 2> "$out/stress-riding.log"
 # 2. the sweep: time against error, two scenes, shadows on
-cap 260 python3 -m app bench --sweep --scenes front,cave --frames 5 --sweep-alpha 0.001,0.003,0.0003,0.01 --sweep-steps 50,30,100 --sweep-iterations 10,6,14 --methods "classic,accel3,accel5,accel3@1" \
+cap 220 python3 -m app bench --sweep --scenes front,cave --frames 5 --sweep-alpha 0.001,0.003,0.0003,0.01 --sweep-steps 50,30,100 --sweep-iterations 10,6,14 --methods "classic,accel3,accel5,accel3@1" \
   --out "$out/sweep.json" --plot "$out/sweep.png" > "$out/sweep.md" 2> "$out/sweep.log"
 # 3. Table 6.1 with the skips
-cap 150 python3 -m app bench --frames 10 --methods "classic,accel3,accel5,accel3@1" \
+cap 140 python3 -m app bench --frames 10 --methods "classic,accel3,accel5,accel3@1" \
   --out "$out/table.json" > "$out/table.md" 2> "$out/table.log"
 # 4. the full stress run (cases, 7680x4320) at the shipped settings
 cap 35 python3 -m app stress --out "$out/stress.json" > "$out/stress.md" 2> "$out/stress.log"
