@@ -1,21 +1,19 @@
 #!/usr/bin/env bash
 # The GPU measurements of bench/results/, in priority order, each under its own time cap so that one
-# device call (at most 600 s) brings back whatever finished; bench writes what it measured when its
-# cap's SIGTERM arrives (marked "complete": false). Usage: bench/run_gpu.sh OUT_DIR
-# accel3 / accel5 are the shipped riding factor (params.py); accel3@1 is the thesis' rule (k = 1).
+# device call brings back whatever finished; bench writes what it measured when its cap's SIGTERM
+# arrives (marked "complete": false). Usage: bench/run_gpu.sh OUT_DIR
+# accel3 / accel5 use the shipped riding factor (params.py); accel3@1 is the thesis' rule (k = 1).
 set -uo pipefail
 out=${1:?usage: bench/run_gpu.sh OUT_DIR}
 mkdir -p "$out"
 nvidia-smi --query-gpu=name,driver_version --format=csv,noheader > "$out/gpu.txt" 2>&1
 cap() { local s=$1; shift; timeout -s TERM "$s" "$@"; echo "rc=$? $*" >> "$out/rc.txt"; }
-# 1. tunnelling against the riding factor (48 random views, no big frame)
-cap 45 python3 -m app stress --big none --methods "accel3@1,accel5@1,accel3@0.9,accel3,accel5,accel3@0.75" \
-  --out "$out/stress-riding.json" > "$out/stress-riding.md" 2> "$out/stress-riding.log"
-# 2. the sweep: time against error, two scenes, shadows on
-cap 220 python3 -m app bench --sweep --scenes front,cave --frames 5 --sweep-alpha 0.001,0.003,0.0003,0.01 --sweep-steps 50,30,100 --sweep-iterations 10,6,14 --methods "classic,accel3,accel5,accel3@1" \
+# 1. the sweep: time against error, two scenes, shadows on; values nearest the defaults first
+cap 180 python3 -m app bench --sweep --scenes front,cave --frames 5 --sweep-alpha 0.001,0.003,0.0003,0.01 \
+  --sweep-steps 50,30,100 --sweep-iterations 10,6,14 --methods "classic,accel3,accel5,accel3@1" \
   --out "$out/sweep.json" --plot "$out/sweep.png" > "$out/sweep.md" 2> "$out/sweep.log"
-# 3. Table 6.1 with the skips
-cap 140 python3 -m app bench --frames 10 --methods "classic,accel3,accel5,accel3@1" \
-  --out "$out/table.json" > "$out/table.md" 2> "$out/table.log"
-# 4. the full stress run (cases, 7680x4320) at the shipped settings
-cap 35 python3 -m app stress --out "$out/stress.json" > "$out/stress.md" 2> "$out/stress.log"
+# 2. Table 6.1 with the skips
+cap 125 python3 -m app bench --frames 10 --out "$out/table.json" > "$out/table.md" 2> "$out/table.log"
+# 3. the stress run (cases, accel vs classic over 48 views with the reverse check, 7680x4320)
+cap 35 python3 -m app stress --methods "accel3,accel5,accel3@1" --out "$out/stress.json" \
+  > "$out/stress.md" 2> "$out/stress.log"
