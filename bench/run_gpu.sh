@@ -9,11 +9,11 @@ mkdir -p "$out"
 nvidia-smi --query-gpu=name,driver_version --format=csv,noheader > "$out/gpu.txt" 2>&1
 cap() { local s=$1; shift; timeout -s TERM "$s" "$@"; echo "rc=$? $*" >> "$out/rc.txt"; }
 # 1. the sweep: time against error, two scenes, shadows on; values nearest the defaults first
-cap 150 python3 -m app bench --sweep --scenes front,cave --frames 5 --sweep-alpha 0.001,0.003,0.0003 \
+cap 120 python3 -m app bench --sweep --scenes front,cave --frames 5 --sweep-alpha 0.001,0.003,0.0003 \
   --sweep-steps 50,30,100 --sweep-iterations 10,6,14 --methods "classic,accel3,accel5" \
   --out "$out/sweep.json" --plot "$out/sweep.png" > "$out/sweep.md" 2> "$out/sweep.log"
 # 2. Table 6.1 (the skips were measured in an earlier run)
-cap 105 python3 -m app bench --frames 10 --no-skips --out "$out/table.json" > "$out/table.md" 2> "$out/table.log"
+cap 90 python3 -m app bench --frames 10 --no-skips --out "$out/table.json" > "$out/table.md" 2> "$out/table.log"
 # 3. the stress run (cases, accel vs classic over 48 views with the reverse check, 7680x4320)
-cap 30 python3 -m app stress --methods "accel3,accel5,accel3@1" --out "$out/stress.json" \
+cap 25 python3 -m app stress --methods "accel3,accel5,accel3@1" --out "$out/stress.json" \
   > "$out/stress.md" 2> "$out/stress.log"
