@@ -14,7 +14,7 @@ layout(local_size_x = WORK_GROUP_X, local_size_y = WORK_GROUP_Y) in;
 #include "accel_data.glsl"
 #include "de_counter.glsl"
 
-uniform float uRidingFactor;  // the riding test trusts balls of radius uRidingFactor x DE
+uniform float uRidingFactor;  // the riding test trusts balls of radius uRidingFactor x DE (near field)
 uniform ivec2 uBlockOrigin;  // first block of the tile being rendered
 uniform ivec2 uBlockEnd;     // one past its last block
 
@@ -66,7 +66,12 @@ void main() {
             // inside the set (DE <= 0) there is no ball to ride in: the other rings keep what
             // they have (farExit would square a negative radius into a positive one)
             if (r <= 0.0) break;
-            float rRide = r * uRidingFactor;
+            // Listing 2.1's estimate may over-estimate near the set, so its balls are shrunk; beyond
+            // uFarRadius the DE is the exact bound |p| - R and its ball is trusted whole. (Shrinking
+            // it too broke the chain of balls: from the eye of the front view the DE drops from 2.0
+            // to ~0.1 in one step, and balls of 0.8 x 2.0 and 0.8 x 0.1 spaced 2.0 apart never meet.)
+            bool farField = length(uEye + t * dir) > uFarRadius;
+            float rRide = farField ? r : r * uRidingFactor;
             for (int q = 1; q < ACCELERATION_RAY_COUNT; q++) {
                 if (!riding[q]) continue;
                 if (steps > 1 && !neckPasses(tPrev, rRidePrev, t, rRide, sinTheta[q], cosTheta[q])) {

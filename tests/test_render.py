@@ -148,3 +148,26 @@ def test_riding_factor_trades_saved_evaluations_for_fewer_passed_features(gl_con
     r.release()
     assert passed[0.75] < 0.5 * passed[1.0]          # measured here: 22 vs 146 of ~700k hit pixels
     assert evaluations[0.75] > evaluations[1.0]
+
+
+def test_a_riding_factor_below_one_still_rides_from_a_far_eye(gl_context):
+    """From the front view's eye (|eye| = 3.2, beyond the far radius 2) the DE drops from 2.0 to
+    ~0.1 in one step; balls of 0.8 x DE spaced a full DE apart would not meet, every ring would stop
+    riding after the first ball and accel would do classic's work (measured on the H100 before the
+    fix: 21.3 DE/px, classic 21.2). The exact far-field ball is trusted whole, so k = 0.8 saves
+    nearly what k = 1 saves."""
+    import dataclasses
+
+    from app.params import load_scene
+    from app.renderer import Renderer
+
+    r = Renderer(gl_context, 120, 120, count_de_evaluations=True)
+    base = dataclasses.replace(load_scene("front"), width=120, height=120, shadows=False)
+    work = {}
+    for label, m, k in (("classic", "classic", 1.0), ("k1", "accel", 1.0), ("k0.8", "accel", 0.8)):
+        r.render(dataclasses.replace(base, method=m, params=dataclasses.replace(base.params, riding_factor=k)))
+        ev = r.read().de_evaluations
+        work[label] = ev.get("pass1", 0) + ev["pass2"]
+    r.release()
+    assert work["k1"] < 0.8 * work["classic"]
+    assert work["k0.8"] < work["k1"] + 0.25 * (work["classic"] - work["k1"])
