@@ -35,7 +35,8 @@ SAMPLE = 48
 MASK_TOLERANCE_PCT = 5.0
 DEPTH_TOLERANCE = 0.02
 #: accel may tunnel (compare_methods) on at most this fraction of classic's hit pixels, over all
-#: views together; measured 5e-5 on llvmpipe over 480 random views
+#: views together; at the default riding factor 0.8: 4.9e-5 on llvmpipe, 1.2e-4 (3x3) and 8.1e-5 (5x5)
+#: on the H100; at the thesis' k = 1 the H100 gives 4.3e-4, which fails
 TUNNELLED_MAX_FRACTION = 3e-4
 
 
