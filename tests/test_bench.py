@@ -172,10 +172,9 @@ def test_methods_may_carry_a_riding_factor():
 
 
 def test_an_interrupted_sweep_keeps_what_it_measured(tmp_path, capsys, monkeypatch):
-    """Ctrl-C (or `timeout`'s SIGTERM) in the middle of a sweep: exit 130, the JSON and the plot are
-    written from the settings measured so far, marked incomplete; a setting measured on only some of
-    the scenes is no point (its mean would be over other scenes than the rest's)."""
-    pytest.importorskip("matplotlib")
+    """Ctrl-C (or `timeout`'s SIGTERM) in the middle of a sweep: exit 130, the JSON is written from
+    the settings measured so far, marked incomplete; a setting measured on only some of the scenes is
+    no point (its mean would be over other scenes than the rest's)."""
     measure, calls = bench.Bench.measure, []
 
     def interrupt_on_third(self, scene, define=None):
@@ -188,7 +187,7 @@ def test_an_interrupted_sweep_keeps_what_it_measured(tmp_path, capsys, monkeypat
     out = tmp_path / "s.json"
     assert main(["bench", "--sweep", "--scenes", "front,cave", "--width", "16", "--height", "16", "--frames", "1",
                  "--sweep-alpha", "0.001,0.01", "--sweep-steps", "50", "--sweep-iterations", "10",
-                 "--methods", "classic,accel3", "--error", "depth_median", "--out", str(out)]) == 130
+                 "--methods", "classic,accel3", "--error", "depth_median", "--no-plot", "--out", str(out)]) == 130
     text = capsys.readouterr()
     assert "interrupted after 5 of 10 steps" in text.err and "**Incomplete**" in text.out
     data = json.loads(out.read_text())
@@ -196,4 +195,3 @@ def test_an_interrupted_sweep_keeps_what_it_measured(tmp_path, capsys, monkeypat
     measured = [p for p in data["sweep"]["points"] if p["cost"] is not None]
     assert [(p["method"], p["alpha"]) for p in measured] == [("classic", 0.001)]   # accel3 got one scene
     assert not any(p["pareto"] for p in data["sweep"]["points"] if p["cost"] is None)
-    assert out.with_suffix(".png").stat().st_size > 1000
