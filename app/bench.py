@@ -234,7 +234,6 @@ class Bench:
         self._Renderer = Renderer
         self._renderers: dict[tuple, object] = {}
         self.progress = progress or Progress(0)
-        self.partial: dict = {}   # what run_table / run_sweep has measured so far (kept on interrupt)
 
     def renderer(self, counting: bool = False, define: str | None = None):
         key = (counting, define)
@@ -303,9 +302,10 @@ class Progress:
 
 # -- table mode ------------------------------------------------------------------------------------
 def run_table(bench: Bench, scenes: list[Scene], methods: list[Method], shadow_modes: list[bool],
-              params: dict, skips: bool) -> dict:
+              params: dict, skips: bool, out: dict) -> dict:
+    """Fills `out` as it goes, so an interrupted run leaves what it measured there."""
     configs, references, skip_rows = [], [], []
-    bench.partial = {"configurations": configs, "references": references, "skips": skip_rows}
+    out.update(configurations=configs, references=references, skips=skip_rows)
     for scene in scenes:
         for shadows in shadow_modes:
             base = configure(scene, methods[0], shadows, bench.width, bench.height, **params)
@@ -337,7 +337,7 @@ def run_table(bench: Bench, scenes: list[Scene], methods: list[Method], shadow_m
             del rows, classic
         if skips:
             skip_rows += measure_skips(bench, scene, params)
-    return bench.partial
+    return out
 
 
 def measure_skips(bench: Bench, scene: Scene, params: dict) -> list[dict]:
@@ -376,11 +376,12 @@ def sweep_settings(alphas, steps, iterations, methods: list[Method]) -> list[dic
 
 
 def run_sweep(bench: Bench, scenes: list[Scene], methods: list[Method], shadows: bool, params: dict,
-              alphas, steps, iterations) -> dict:
+              alphas, steps, iterations, out: dict) -> dict:
+    """Fills `out` as it goes, so an interrupted run leaves what it measured there."""
     by_label = {m.label: m for m in methods}
     settings = sweep_settings(alphas, steps, iterations, methods)
     configs, references = [], []
-    bench.partial = {"configurations": configs, "references": references, "settings": settings}
+    out.update(configurations=configs, references=references, settings=settings)
     refs = {}
     for scene in scenes:
         base = configure(scene, methods[0], shadows, bench.width, bench.height, **params)
@@ -401,7 +402,7 @@ def run_sweep(bench: Bench, scenes: list[Scene], methods: list[Method], shadows:
             configs.append({"scene": scene.name, "shadows": shadows, **st, "params": dataclasses.asdict(s.params),
                             **result, "error_vs_reference": bench.compare(frame, s, ref, ref_scene)})
             bench.progress.step(f"{scene.name} {_setting_label(st)}: {_f(result['ms']['median'])} ms")
-    return bench.partial
+    return out
 
 
 def _setting_label(st: dict) -> str:
@@ -713,14 +714,14 @@ def run(args) -> int:
     noise = measure_depth_noise(ctx)
     # Ctrl-C or a SIGTERM (e.g. from `timeout`) keeps what was measured: it is written, marked incomplete
     previous_sigterm = signal.signal(signal.SIGTERM, _interrupt)
-    interrupted = False
+    interrupted, result = False, {}
     try:
         if args.sweep:
-            result = run_sweep(bench, scenes, methods, shadow_modes[0], params, alphas, steps, iterations)
+            run_sweep(bench, scenes, methods, shadow_modes[0], params, alphas, steps, iterations, out=result)
         else:
-            result = run_table(bench, scenes, methods, shadow_modes, params, args.skips)
+            run_table(bench, scenes, methods, shadow_modes, params, args.skips, out=result)
     except KeyboardInterrupt:
-        interrupted, result = True, bench.partial
+        interrupted = True
     finally:
         signal.signal(signal.SIGTERM, previous_sigterm)
         bench.release()
