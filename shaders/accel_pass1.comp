@@ -66,12 +66,11 @@ void main() {
             // inside the set (DE <= 0) there is no ball to ride in: the other rings keep what
             // they have (farExit would square a negative radius into a positive one)
             if (r <= 0.0) break;
-            // Listing 2.1's estimate may over-estimate near the set, so its balls are shrunk; beyond
-            // uFarRadius the DE is the exact bound |p| - R and its ball is trusted whole. (Shrinking
+            // Listing 2.1's estimate may over-estimate near the set, so its balls are shrunk; in the
+            // far field the DE is the exact bound |p| - R and its ball is trusted whole. (Shrinking
             // it too broke the chain of balls: from the eye of the front view the DE drops from 2.0
             // to ~0.1 in one step, and balls of 0.8 x 2.0 and 0.8 x 0.1 spaced 2.0 apart never meet.)
-            bool farField = length(uEye + t * dir) > uFarRadius;
-            float rRide = farField ? r : r * uRidingFactor;
+            float rRide = inFarField(uEye + t * dir) ? r : r * uRidingFactor;
             for (int q = 1; q < ACCELERATION_RAY_COUNT; q++) {
                 if (!riding[q]) continue;
                 if (steps > 1 && !neckPasses(tPrev, rRidePrev, t, rRide, sinTheta[q], cosTheta[q])) {

@@ -13,14 +13,18 @@ uniform float uFarRadius;    // min(2R, bailout): beyond it, |pos| - R replaces 
 uint gDEEvaluations = 0u;
 #endif
 
+// Far away, 0.5 log(r) r / dr over-estimates (0.5 |p| log |p| with no iteration at all); there
+// DE(pos) is the distance to the bounding ball, an exact lower bound (pass 1 trusts its ball whole).
+bool inFarField(vec3 pos) {
+    return length(pos) > uFarRadius;
+}
+
 float DE(vec3 pos) {
 #ifdef COUNT_DE_EVALUATIONS
     gDEEvaluations++;
 #endif
     float rPos = length(pos);
-    // Far away, 0.5 log(r) r / dr over-estimates (0.5 |p| log |p| with no iteration at all);
-    // the distance to the bounding ball is an exact lower bound there.
-    if (rPos > uFarRadius) return rPos - uBoundRadius;
+    if (inFarField(pos)) return rPos - uBoundRadius;
 
     vec3 z = pos;
     float dr = 1.0;
