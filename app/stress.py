@@ -201,6 +201,52 @@ def compare_methods(classic, accel, scene: Scene) -> dict:
             "classic_hits": int(np.isfinite(c).sum())}
 
 
+def compare_over_views(renderer, views: list[Scene], accel_methods, progress=None) -> list[dict]:
+    """compare_methods of each accel method (bench.Method) against classic on each view, and the same
+    check with the roles swapped: how often classic passes a surface that accel shows, i.e. the
+    float32 noise floor of the check itself. With a counting renderer, also the DE evaluations
+    per pass."""
+    from .bench import configure
+
+    rows = []
+    for k, view in enumerate(views):
+        renderer.resize(view.width, view.height)
+        renderer.render(dataclasses.replace(view, method="classic"))
+        classic = renderer.read()
+        for m in accel_methods:
+            renderer.render(configure(view, m, view.shadows, view.width, view.height))
+            accel = renderer.read()
+            c = compare_methods(classic, accel, view)
+            reverse = compare_methods(accel, classic, view)
+            c.update(view=k, method=m.label, alpha=view.params.alpha, failures=[],
+                     reverse_tunnelled_pixels=reverse["tunnelled_pixels"], accel_hits=reverse["classic_hits"],
+                     pixels=view.width * view.height, classic_de_evaluations=dict(classic.de_evaluations),
+                     accel_de_evaluations=dict(accel.de_evaluations))
+            rows.append(c)
+        if progress:
+            progress(f"[view {k + 1}/{len(views)}] accel vs classic")
+    return rows
+
+
+def tunnelling_summary(rows: list[dict], accel_methods) -> dict:
+    """Per accel method over all views: the fraction of classic's hits where accel passed a surface
+    classic shows, the reverse fraction (the floor), and a failure above TUNNELLED_MAX_FRACTION."""
+    out = {}
+    for m in accel_methods:
+        mine = [r for r in rows if r["method"] == m.label]
+        hits = sum(r["classic_hits"] for r in mine)
+        frac = sum(r["tunnelled_pixels"] for r in mine) / max(hits, 1)
+        floor = sum(r["reverse_tunnelled_pixels"] for r in mine) / max(sum(r["accel_hits"] for r in mine), 1)
+        out[m.label] = {
+            "riding_factor": m.riding_factor if m.riding_factor is not None else PARAMETERS["riding_factor"].default,
+            "tunnelled_fraction": frac, "classic_passes_accel_fraction": floor,
+            "behind_fraction": sum(r["behind_pixels"] for r in mine) / max(hits, 1), "classic_hits": hits,
+            "failures": [f"{m.label} tunnels through thin features on {frac:.2g} of classic's hits "
+                         f"(> {TUNNELLED_MAX_FRACTION:g}; classic passes accel's surfaces on {floor:.2g})"]
+            if frac > TUNNELLED_MAX_FRACTION else []}
+    return out
+
+
 def zoom_limit_measurement(ctx, renderer, size: int, noise: float) -> list[dict]:
     """Depth error in pixels against float64 for cameras ever closer to the front surface point,
     with whether check_precision warns: where float32 runs out on this GPU."""
@@ -255,7 +301,7 @@ def random_views(n: int, size: int, seed: int = 5) -> list[Scene]:
 def run(args) -> int:
     from pathlib import Path
 
-    from .bench import _check_target, configure, gpu_info, parse_methods, write_json
+    from .bench import _check_target, gpu_info, parse_methods, write_json
     from .cli import UserError
     from .gl import describe, headless_context
     from .images import unique_path
@@ -293,36 +339,9 @@ def run(args) -> int:
         results.append(r)
         failures += bool(r["failures"])
         progress(f"[{k + 1}/{len(cases)}] {case.name}: {'; '.join(r['failures']) or 'ok'}")
-    methods = []
-    for k, view in enumerate(random_views(args.views, args.size)):
-        renderer.resize(view.width, view.height)
-        renderer.render(dataclasses.replace(view, method="classic"))
-        classic = renderer.read()
-        for m in accel_methods:
-            renderer.render(configure(view, m, view.shadows, view.width, view.height))
-            accel = renderer.read()
-            c = compare_methods(classic, accel, view)
-            # the same check with the roles swapped: how often classic passes a surface that accel
-            # shows, i.e. the float32 noise floor of the check itself
-            reverse = compare_methods(accel, classic, view)
-            c.update(view=k, method=m.label, alpha=view.params.alpha, failures=[],
-                     reverse_tunnelled_pixels=reverse["tunnelled_pixels"], accel_hits=reverse["classic_hits"])
-            methods.append(c)
-        progress(f"[view {k + 1}/{args.views}] accel vs classic")
-    tunnelling = {}
-    for m in accel_methods:
-        rows = [r for r in methods if r["method"] == m.label]
-        hits = sum(r["classic_hits"] for r in rows)
-        frac = sum(r["tunnelled_pixels"] for r in rows) / max(hits, 1)
-        floor = sum(r["reverse_tunnelled_pixels"] for r in rows) / max(sum(r["accel_hits"] for r in rows), 1)
-        tunnelling[m.label] = {
-            "riding_factor": m.riding_factor if m.riding_factor is not None else PARAMETERS["riding_factor"].default,
-            "tunnelled_fraction": frac, "classic_passes_accel_fraction": floor,
-            "behind_fraction": sum(r["behind_pixels"] for r in rows) / max(hits, 1), "classic_hits": hits,
-            "failures": [f"{m.label} tunnels through thin features on {frac:.2g} of classic's hits "
-                         f"(> {TUNNELLED_MAX_FRACTION:g}; classic passes accel's surfaces on {floor:.2g})"]
-            if frac > TUNNELLED_MAX_FRACTION else []}
-        failures += bool(tunnelling[m.label]["failures"])
+    methods = compare_over_views(renderer, random_views(args.views, args.size), accel_methods, progress)
+    tunnelling = tunnelling_summary(methods, accel_methods)
+    failures += sum(bool(t["failures"]) for t in tunnelling.values())
     big_result = None
     if big is not None:
         s = dataclasses.replace(load_scene("front"), width=big[0], height=big[1])

@@ -1,27 +1,25 @@
-"""The README's riding-factor table: over 48 random 128 x 128 views, how often accel passes a surface
-that classic shows, how often classic passes one that accel shows (the floor), and pass 1 + 2 DE
-evaluations per pixel, for riding factors 1, 0.9, 0.8, 0.75. Usage: python bench/riding_factor.py"""
-import dataclasses, json
+"""The README's riding-factor table (llvmpipe or any GPU): over 48 random 128 x 128 views, how often
+accel passes a surface that classic shows, how often classic passes one that accel shows (the floor),
+and the DE evaluations per pixel of the marching passes (pass 1 + 2; classic's pass 2 for comparison), for riding factors 1, 0.9, 0.8, 0.75.
+
+Usage: python bench/riding_factor.py
+"""
 from app import stress
+from app.bench import parse_methods
 from app.gl import headless_context
 from app.renderer import Renderer
-ctx = headless_context(0)
-r = Renderer(ctx, 128, 128, count_de_evaluations=True)
-views = stress.random_views(48, 128)
-out = {}
-classic = []
-cl_ev = 0
-for v in views:
-    r.render(dataclasses.replace(v, method="classic")); f = r.read(); classic.append(f)
-    cl_ev += f.de_evaluations["pass2"]
-for k in (1.0, 0.9, 0.8, 0.75):
-    a_p = c_p = hits_c = hits_a = ev = 0
-    for v, c in zip(views, classic):
-        r.render(dataclasses.replace(v, method="accel", params=dataclasses.replace(v.params, riding_factor=k)))
-        a = r.read()
-        x = stress.compare_methods(c, a, v); y = stress.compare_methods(a, c, v)
-        a_p += x["tunnelled_pixels"]; hits_c += x["classic_hits"]; c_p += y["tunnelled_pixels"]; hits_a += y["classic_hits"]
-        ev += a.de_evaluations["pass1"] + a.de_evaluations["pass2"]
-    out[k] = dict(accel_passes=a_p / hits_c, classic_passes=c_p / hits_a, de_px=ev / (128*128*48), hits=hits_c)
-    print(k, out[k], flush=True)
-print("classic de/px", cl_ev / (128*128*48))
+
+FACTORS = (1.0, 0.9, 0.8, 0.75)
+
+renderer = Renderer(headless_context(0), 128, 128, count_de_evaluations=True)
+methods = parse_methods(",".join(f"accel3@{k:g}" for k in FACTORS))
+rows = stress.compare_over_views(renderer, stress.random_views(48, 128), methods)
+pixels = sum(r["pixels"] for r in rows if r["method"] == methods[0].label)
+print("| riding factor | accel passes classic's surface | classic passes accel's | accel DE/px |")
+print("|---|---|---|---|")
+for m, t in zip(methods, stress.tunnelling_summary(rows, methods).values()):
+    de = sum(r["accel_de_evaluations"]["pass1"] + r["accel_de_evaluations"]["pass2"]
+             for r in rows if r["method"] == m.label) / pixels
+    print(f"| {t['riding_factor']:g} | {t['tunnelled_fraction']:.2g} | {t['classic_passes_accel_fraction']:.2g} | {de:.1f} |")
+classic = sum(r["classic_de_evaluations"]["pass2"] for r in rows if r["method"] == methods[0].label) / pixels
+print(f"\nclassic: {classic:.1f} DE/px over {pixels} pixels")
