@@ -10,12 +10,12 @@ mkdir -p "$out"
 log="$out/run.log"
 nvidia-smi --query-gpu=name,driver_version --format=csv,noheader > "$log" 2>&1
 cap() { local s=$1; shift; timeout -s TERM "$s" "$@"; echo "rc=$? $*" >> "$log"; }
-# 1. the sweep: time against error, two scenes, shadows on; values nearest the defaults first
-cap 180 python3 -m app bench --sweep --scenes front,cave --frames 5 --sweep-alpha 0.001,0.003,0.0003 \
+# 1. Table 6.1 with the skips (each skip timed on and off in the same run)
+cap 100 python3 -m app bench --frames 10 --out "$out/table.json" > "$out/table.md" 2>> "$log"
+# 2. the sweep: time against error, two scenes, shadows on; values nearest the defaults first
+cap 120 python3 -m app bench --sweep --scenes front,cave --frames 5 --sweep-alpha 0.001,0.003,0.0003 \
   --sweep-steps 50,30,100 --sweep-iterations 10,6,14 --methods "classic,accel3,accel5" \
   --out "$out/sweep.json" --plot "$out/sweep.png" > "$out/sweep.md" 2>> "$log"
-# 2. Table 6.1 with the skips (each skip timed on and off in the same run)
-cap 150 python3 -m app bench --frames 10 --out "$out/table.json" > "$out/table.md" 2>> "$log"
 # 3. the stress run (cases, accel vs classic over 48 views with the reverse check, 7680x4320)
-cap 60 python3 -m app stress --methods "accel3,accel5,accel3@1" --out "$out/stress.json" \
+cap 40 python3 -m app stress --methods "accel3,accel5,accel3@1" --out "$out/stress.json" \
   > "$out/stress.md" 2>> "$log"
