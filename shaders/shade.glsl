@@ -3,6 +3,8 @@
 // Requires: DE, march, boundingInterval, ambientOcclusion. Hit points are real (precision.glsl);
 // colours are float.
 
+#include "shadow_hint.glsl"
+
 uniform vec3  uLightPosition[3];   // world positions; light 0 casts the shadow
 uniform vec3  uLightColor[3];
 uniform float uShadowAlpha;        // SHADOW_EPSILON_ALPHA
@@ -21,23 +23,39 @@ vec3 calculateNormal(real3 p, float t, vec3 viewDir, float n) {
 }
 
 // 1 where light 0 reaches p, 0 where the fractal is in the way (a hard shadow; with SOFT_SHADOWS
-// a penumbra between). The last
-// `clearNearLight` of the way (world units, from shadow_accel.comp's riding test) is known to be
-// clear and is not marched.
-float shadowCalc(real3 p, vec3 normal, float hitThreshold, float clearNearLight) {
+// a penumbra between). The march skips what the hint knows to be clear.
+float shadowCalc(real3 p, vec3 normal, float hitThreshold, ShadowHint hint) {
     vec3 toLight = vec3(uLightPosition[0] - p);
     float lightDistance = length(toLight);
     vec3 dir = toLight / lightDistance;
     real3 origin = SHADOW_ORIGIN(p + normal * (2.0 * hitThreshold));  // leave the surface's epsilon shell
     float tIn, tOut;
     if (!boundingInterval(vec3(origin), dir, uShadowAlpha, tIn, tOut)) return 1.0;
+    float tEnd = min(tOut, lightDistance - hint.clearNearLight);
+    // the bundles' parts of this ray in its own parameter (the ray from origin along dir is the
+    // bundles' line from p to the light, moved by origin - p); past tEnd where clear to the end
+    vec4 skips = vec4(hint.start.x, hint.stop.x, hint.start.y, hint.stop.y) * lightDistance;
+    if (hint.stop.x >= 1.0) skips.y = tEnd + 1.0;
+    if (hint.stop.y >= 1.0) skips.w = tEnd + 1.0;
+#ifdef SOFT_SHADOWS
+    return softShadow(origin, dir, tEnd, uShadowAlpha, uMaxSteps, skips, hint);   // soft_shadow.glsl
+#else
     rayReal t = 0.0;
     real d;
     int steps = 0;
-    float tEnd = min(tOut, lightDistance - clearNearLight);
-#ifdef SOFT_SHADOWS
-    return softShadow(origin, dir, tEnd, uShadowAlpha, uMaxSteps);   // soft_shadow.glsl
-#else
+    for (int k = 0; k < 2; k++) {
+        vec2 skip = k == 0 ? skips.xy : skips.zw;
+        if (!(skip.y > skip.x)) continue;                 // no bundle
+        if (t < skip.x) {
+            if (march(origin, dir, min(skip.x, tEnd), uShadowAlpha, uMaxSteps, t, steps, d)) return 0.0;
+            if (steps >= uMaxSteps || t < skip.x) return 1.0;   // out of steps, or past tEnd: a miss
+        }
+        // inside the bundle's part: jump over it, counting the steps the march would take there
+        steps += bundleSteps(hint, k, float(t), skip.x);
+        if (steps >= uMaxSteps) return 1.0;
+        t = max(t, rayReal(skip.y));
+        if (t > tEnd) return 1.0;
+    }
     return march(origin, dir, tEnd, uShadowAlpha, uMaxSteps, t, steps, d) ? 0.0 : 1.0;
 #endif
 }
@@ -46,8 +64,8 @@ vec3 background(vec3 dir) {
     return mix(vec3(0.02, 0.02, 0.03), vec3(0.10, 0.13, 0.20), 0.5 + 0.5 * dir.y);
 }
 
-// p = the hit point at ray parameter t, centreDE = DE(p) from pass 2, clearNearLight as in shadowCalc.
-vec3 shadeHit(real3 p, vec3 viewDir, float t, int steps, float centreDE, float clearNearLight) {
+// p = the hit point at ray parameter t, centreDE = DE(p) from pass 2, hint as in shadowCalc.
+vec3 shadeHit(real3 p, vec3 viewDir, float t, int steps, float centreDE, ShadowHint hint) {
     vec3 normal = calculateNormal(p, t, viewDir, centreDE);
     float light[3];
     for (int k = 0; k < 3; k++) {
@@ -58,9 +76,9 @@ vec3 shadeHit(real3 p, vec3 viewDir, float t, int steps, float centreDE, float c
     // a surface facing away from light 0 is dark anyway: no shadow ray for it
     // (DISABLE_SHADOW_SKIP, benchmarks only, marches it all the same)
 #ifdef DISABLE_SHADOW_SKIP
-    shadow = shadowCalc(p, normal, uAlpha * t, clearNearLight);
+    shadow = shadowCalc(p, normal, uAlpha * t, hint);
 #else
-    if (light[0] > 0.0) shadow = shadowCalc(p, normal, uAlpha * t, clearNearLight);
+    if (light[0] > 0.0) shadow = shadowCalc(p, normal, uAlpha * t, hint);
 #endif
 #endif
     float occlusion = ambientOcclusion(p, normal, t, steps);       // Eq. 5.1 with AO_STEPS

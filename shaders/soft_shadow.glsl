@@ -8,9 +8,13 @@
 // Requires: DE, precision.glsl (real3).
 
 #ifdef SOFT_SHADOWS
+#include "shadow_hint.glsl"
 uniform float uPenumbra;   // k: penumbra sharpness (larger is harder; the hard shadow is k -> inf)
 
-float softShadow(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps) {
+// skips.xy and skips.zw are parts of the ray known clear (shadow bundles, shade.glsl's ShadowHint):
+// the march jumps over them, counts the steps it would have taken there and takes their smallest
+// DE / distance into the penumbra.
+float softShadow(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps, vec4 skips, ShadowHint hint) {
     float result = 1.0;
     float t = 0.0;
     for (int steps = 0; steps < maxSteps; steps++) {
@@ -18,6 +22,14 @@ float softShadow(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps) 
         if (d < alpha * t) return 0.0;                     // the hard shadow's hit
         result = min(result, uPenumbra * d / max(t, 1e-6));
         t += d;
+        for (int k = 0; k < 2; k++) {
+            vec2 skip = k == 0 ? skips.xy : skips.zw;
+            if (t >= skip.x && t < skip.y) {
+                steps += bundleSteps(hint, k, t, skip.x);
+                t = skip.y;
+                result = min(result, uPenumbra * hint.ratio[k]);
+            }
+        }
         if (t > tEnd) break;
     }
     result = clamp(result, 0.0, 1.0);

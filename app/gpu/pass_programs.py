@@ -1,5 +1,5 @@
-"""Which programs a scene's passes run: pass 1 (accel), pass 2 (march), the shadow riders, pass 3
-(shade), as fragment or compute passes, each specialised by its defines and cached by them."""
+"""Which programs a scene's passes run: pass 1 (accel), pass 2 (march), the shadow riders and the
+shadow bundles, pass 3 (shade), as fragment or compute passes, each specialised by its defines and cached by them."""
 
 from __future__ import annotations
 
@@ -15,6 +15,10 @@ from app.model.params import PIXEL_WORK_GROUP, WORK_GROUP, Scene
 
 #: side of the pixel blocks that share one primary shadow ray (shaders/shadow_accel.comp)
 SHADOW_BLOCK = 4
+#: side of the pixel tiles that share one shadow bundle, and of the coarse tiles in fine tiles
+#: (shaders/shadow_bundle.comp)
+BUNDLE_TILE = 8
+BUNDLE_COARSE = 8
 
 
 class PassPrograms:
@@ -46,8 +50,11 @@ class PassPrograms:
         march = {**common, **ray_end, "ACCELERATED": accelerated,
                  "ACCELERATION_BLOCK_SIZE": block if accelerated else None}
         shadow_accel = scene.shadows and self.accelerate_shadows and self.precision == "float"
+        bundles = scene.shadows and self.shadow_bundles
         shade = {**common, **shading, "SHADOWS": scene.shadows, "SHADOW_ACCELERATED": shadow_accel,
-                 "SHADOW_BLOCK_SIZE": SHADOW_BLOCK if shadow_accel else None,
+                 "SHADOW_BLOCK_SIZE": SHADOW_BLOCK if shadow_accel else None, "SHADOW_BUNDLES": bundles,
+                 "SHADOW_BUNDLE_SIZE": BUNDLE_TILE if bundles else None,
+                 "SHADOW_BUNDLE_COARSE": BUNDLE_COARSE if bundles else None,
                  **look_defines(look_of(scene), scene.shadows)}   # app/model/look.py: trap colour, soft shadow, sRGB
         if self.passes == "compute":
             group = {"WORK_GROUP_X": PIXEL_WORK_GROUP[0], "WORK_GROUP_Y": PIXEL_WORK_GROUP[1]}
@@ -63,6 +70,11 @@ class PassPrograms:
             out["shadow"] = self.program({"compute_shader": "shadow_accel.comp"}, {
                 **common, "SHADOW_BLOCK_SIZE": SHADOW_BLOCK, "WORK_GROUP_X": PIXEL_WORK_GROUP[0],
                 "WORK_GROUP_Y": PIXEL_WORK_GROUP[1], "RIDING_THETA_SAFETY": f"{THETA_SAFETY:.6f}"})
+            out["pass3"] = pass3
+        if bundles:         # between passes 2 and 3 too
+            pass3 = out.pop("pass3")
+            out["bundle"] = self.program({"compute_shader": "shadow_bundle.comp"}, {
+                **common, "SHADOW_BUNDLE_SIZE": BUNDLE_TILE, "SHADOW_BUNDLE_COARSE": BUNDLE_COARSE})
             out["pass3"] = pass3
         return out
 

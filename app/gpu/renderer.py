@@ -32,7 +32,7 @@ from app.model.look import look_of
 from app.gpu.de_counts import DECounter
 from app.gpu.frame import Frame, accel_dtype  # noqa: F401 (Frame: importable here, as render's result)
 from app.gpu.march_relaxation import check as check_relaxation
-from app.gpu.pass_programs import SHADOW_BLOCK, PassPrograms
+from app.gpu.pass_programs import BUNDLE_COARSE, BUNDLE_TILE, SHADOW_BLOCK, PassPrograms
 from app.gpu.specialisation import DE_KINDS, de_defines  # noqa: F401 (importable here, as before)
 from app.model.parameters import uniform_values
 from app.model.params import PIXEL_WORK_GROUP, WORK_GROUP, Scene
@@ -52,13 +52,15 @@ class Renderer(PassPrograms):
                  shader_dir: Path = SHADER_DIR, count_de_evaluations: bool = False,
                  tile: tuple[int, int] = DEFAULT_TILE, extra_defines: dict | None = None,
                  passes: str = "compute", de: str = "auto", fixed_iterations: bool = True,
-                 accelerate_shadows: bool = False, relaxation: str = "none", precision: str = "float"):
+                 accelerate_shadows: bool = False, relaxation: str = "none", precision: str = "float",
+                 shadow_bundles: bool = False):
         """extra_defines go into every program (e.g. DISABLE_BOUNDING_SKIP for a benchmark);
         passes is one of PASS_TYPES, de one of DE_KINDS; accelerate_shadows adds the shadow
         riding pass (shaders/shadow_accel.comp) where a scene has shadows; relaxation is one of
         march_relaxation.RELAXATIONS (the march's step rule, compiled into every program; float
         only); precision "float" or "double" (app/gpu/precision_choice.py; an attribute, may change
-        between renders)."""
+        between renders); shadow_bundles adds the shadow-bundle pass (shaders/shadow_bundle.comp,
+        docs/shadow-bundles.md) where a scene has shadows."""
         if passes not in PASS_TYPES:
             raise ValueError(f"passes must be one of {PASS_TYPES}, got {passes!r}")
         if de not in DE_KINDS:
@@ -70,9 +72,10 @@ class Renderer(PassPrograms):
         self.tile = tile
         self.passes, self.de_kind, self.fixed_iterations = passes, de, fixed_iterations
         self.accelerate_shadows = accelerate_shadows
+        self.shadow_bundles = shadow_bundles
         self.relaxation = check_relaxation(relaxation)
         self.precision = precision
-        self._shadow_riding = None
+        self._shadow_riding = self._bundles = None
         self._programs: dict[tuple, object] = {}    # PassPrograms.program: key -> Program
         self._owns_programs = True                  # False for a sibling(): its programs are shared
         self._missing_uniforms: set[tuple[str, str]] = set()
@@ -102,7 +105,7 @@ class Renderer(PassPrograms):
             obj = getattr(self, name, None)
             if obj is not None:
                 obj.release()
-        for name in ("_accel", "_shadow_riding"):
+        for name in ("_accel", "_shadow_riding", "_bundles"):
             buf = getattr(self, name, None)
             if buf is not None:
                 buf.release()
@@ -118,7 +121,7 @@ class Renderer(PassPrograms):
         twin = Renderer(self.ctx, width, height, shader_dir=self.shader_dir, count_de_evaluations=self.count_de,
                         tile=self.tile, extra_defines=self.extra_defines, passes=self.passes, de=self.de_kind,
                         fixed_iterations=self.fixed_iterations, accelerate_shadows=self.accelerate_shadows,
-                        relaxation=self.relaxation, precision=self.precision)
+                        relaxation=self.relaxation, precision=self.precision, shadow_bundles=self.shadow_bundles)
         twin._programs, twin._owns_programs = self._programs, False
         return twin
 
@@ -134,13 +137,7 @@ class Renderer(PassPrograms):
 
     def _accel_buffer(self, block: int) -> moderngl.Buffer:
         blocks = math.ceil(self.width / block) * math.ceil(self.height / block)
-        size = blocks * accel_dtype(block).itemsize
-        if self._accel is None or self._accel.size != size:
-            if self._accel is not None:
-                self._accel.release()
-            self._accel = self.ctx.buffer(reserve=size)
-        return self._accel
-
+        return self._buffer("_accel", blocks * accel_dtype(block).itemsize)
 
     # -- uniforms ------------------------------------------------------------------------------
     def _set(self, prog, name: str, value) -> None:
@@ -239,8 +236,19 @@ class Renderer(PassPrograms):
         self.last_timings_ms = self.timer.poll()
         return self.last_timings_ms
 
+    def _buffer(self, name: str, size: int) -> moderngl.Buffer:
+        """The SSBO kept in attribute `name`, (re)made at `size` bytes."""
+        buf = getattr(self, name)
+        if buf is None or buf.size != size:
+            if buf is not None:
+                buf.release()
+            buf = self.ctx.buffer(reserve=size)
+            setattr(self, name, buf)
+        return buf
+
     def _bind_buffers(self, progs: dict, block: int) -> None:
-        """Pass 1's SSBO and the shadow riders' buffer bound, with the uniforms that index them."""
+        """Pass 1's SSBO and the shadow riders' and bundles' buffers bound, with the uniforms that
+        index them."""
         blocks_per_row = math.ceil(self.width / block)
         if "pass1" in progs:
             self._accel_buffer(block).bind_to_storage_buffer(0)
@@ -249,15 +257,19 @@ class Renderer(PassPrograms):
         self._set(progs["pass3"].glo, "uMarch", 0)
         if "shadow" in progs:
             per_row = math.ceil(self.width / SHADOW_BLOCK)
-            size = 4 * per_row * math.ceil(self.height / SHADOW_BLOCK)
-            if self._shadow_riding is None or self._shadow_riding.size != size:
-                if self._shadow_riding is not None:
-                    self._shadow_riding.release()
-                self._shadow_riding = self.ctx.buffer(reserve=size)
-            self._shadow_riding.bind_to_storage_buffer(2)
+            self._buffer("_shadow_riding", 4 * per_row * math.ceil(self.height / SHADOW_BLOCK)).bind_to_storage_buffer(2)
             for name in ("shadow", "pass3"):
                 self._set(progs[name].glo, "uShadowBlocksPerRow", per_row)
             self._set(progs["shadow"].glo, "uMarch", 0)
+        if "bundle" in progs:   # 8 floats per fine tile, then per coarse tile (shaders/shadow_bundle_data.glsl)
+            side = BUNDLE_TILE * BUNDLE_COARSE
+            fine_row, coarse_row = math.ceil(self.width / BUNDLE_TILE), math.ceil(self.width / side)
+            fine = fine_row * math.ceil(self.height / BUNDLE_TILE)
+            self._buffer("_bundles", 32 * (fine + coarse_row * math.ceil(self.height / side))).bind_to_storage_buffer(3)
+            for name in ("bundle", "pass3"):
+                self._set(progs[name].glo, "uBundleTiles", (fine_row, fine))
+                self._set(progs[name].glo, "uCoarseBundlesPerRow", coarse_row)
+            self._set(progs["bundle"].glo, "uMarch", 0)
 
     def _run_tile(self, name, prog, block, x0, y0, x1, y1):
         if name == "pass1":
@@ -267,17 +279,19 @@ class Renderer(PassPrograms):
             self._set(prog.glo, "uBlockEnd", (bx1, by1))
             prog.glo.run(math.ceil((bx1 - bx0) / WORK_GROUP[0]), math.ceil((by1 - by0) / WORK_GROUP[1]))
             return
-        if name == "shadow":   # in blocks of SHADOW_BLOCK pixels; a block that straddles two tiles is
-            # computed by both, with the same result (pass 2 has finished for every tile)
+        if name in ("shadow", "bundle"):   # in blocks of SHADOW_BLOCK pixels or coarse bundle tiles; a block
+            # that straddles two tiles is computed by both, with the same result (pass 2 has
+            # finished for every tile)
             self.ctx.memory_barrier(moderngl.TEXTURE_FETCH_BARRIER_BIT | moderngl.FRAMEBUFFER_BARRIER_BIT
                                     | moderngl.SHADER_IMAGE_ACCESS_BARRIER_BIT)
             self.march_texture.use(0)
-            b0 = (x0 // SHADOW_BLOCK, y0 // SHADOW_BLOCK)
-            b1 = (math.ceil(x1 / SHADOW_BLOCK), math.ceil(y1 / SHADOW_BLOCK))
+            side = SHADOW_BLOCK if name == "shadow" else BUNDLE_TILE * BUNDLE_COARSE
+            b0 = (x0 // side, y0 // side)
+            b1 = (math.ceil(x1 / side), math.ceil(y1 / side))
             self._set(prog.glo, "uTileOrigin", b0)
             self._set(prog.glo, "uTileEnd", b1)
-            prog.glo.run(math.ceil((b1[0] - b0[0]) / PIXEL_WORK_GROUP[0]),
-                         math.ceil((b1[1] - b0[1]) / PIXEL_WORK_GROUP[1]))
+            group = PIXEL_WORK_GROUP if name == "shadow" else (1, 1)   # a bundle work group is a coarse tile
+            prog.glo.run(math.ceil((b1[0] - b0[0]) / group[0]), math.ceil((b1[1] - b0[1]) / group[1]))
             return
         if name == "pass2":
             self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
