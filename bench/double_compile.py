@@ -4,7 +4,7 @@ refuses implicit double -> float conversions, error C7011, where a driver may be
     python bench/double_compile.py OUT_DIR [--gpu N]
 
 Builds, in double, the programs of every combination the renderer can ask for (passes fragment and
-compute; classic, accel3, accel5; shadows on and off; each look feature; each AO term, exhausted-ray
+compute, shadow bundles once; classic, accel3, accel5; shadows on and off; each look feature; each AO term, exhausted-ray
 rule and hit refinement; iterations fixed or a uniform; DE counting on and off) and writes
 OUT_DIR/double-compile.json (the driver, how many distinct programs compiled, every failure with its
 log) and a one-line summary on stdout. Exit status 1 where any failed.
@@ -48,9 +48,12 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     ctx = headless_context(args.gpu)
     failures, compiled = {}, 0
-    for passes, counting, fixed in itertools.product(("compute", "fragment"), (False, True), (True, False)):
+    # the shadow bundles (their pass and pass 3's reading of them) once, in the default build
+    builds = [(p, c, f, False) for p, c, f in itertools.product(("compute", "fragment"), (False, True), (True, False))]
+    builds.insert(1, ("compute", False, True, True))
+    for passes, counting, fixed, bundles in builds:
         r = Renderer(ctx, 15, 15, passes=passes, count_de_evaluations=counting, fixed_iterations=fixed,
-                     precision="double")
+                     precision="double", shadow_bundles=bundles)
         for scene in scenes():
             try:
                 r.programs_for(scene)
@@ -59,8 +62,9 @@ def main(argv=None) -> int:
                                                             "fixed_iterations": fixed, "log": str(e)})
         compiled += len(r._programs)
         r.release()
-    data = {"device": describe(ctx), "programs_compiled": compiled, "failures": list(failures.values())}
-    (args.out / "double-compile.json").write_text(json.dumps(data, indent=1) + "\n")
+        data = {"device": describe(ctx), "programs_compiled": compiled, "builds_done": builds.index(
+            (passes, counting, fixed, bundles)) + 1, "builds": len(builds), "failures": list(failures.values())}
+        (args.out / "double-compile.json").write_text(json.dumps(data, indent=1) + "\n")   # after every build: a cap keeps it
     print(f"double build on {data['device']}: {compiled} programs compiled, {len(failures)} distinct failures"
           + "".join(f"\n  {k}" for k in failures))
     return 1 if failures else 0
