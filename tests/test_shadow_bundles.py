@@ -88,3 +88,16 @@ def test_bundles_save_shadow_steps_at_a_deep_zoom(ctx, look):
     assert work(bundled) < 0.97 * work(plain)   # 6 % fewer at 48 x 48, 19 % at 96 x 96
     brightness = lambda f: f.color[..., :3].sum(axis=-1)[plain.hit]
     assert np.all(brightness(bundled) <= brightness(plain) + 1e-4)
+
+
+def test_render_flag_renders_with_bundles(tmp_path):
+    """`mandelbulb render --shadow-bundles` at 1e-12 in double: darker where plain rays ran out of
+    steps, never lighter (the test above, through the command line)."""
+    from app.cli import main
+    from app.output.images import read_image
+    base = ["render", "--scene", "zoom-12", "--width", "32", "--height", "32", "--look", "thesis", "--shadows"]
+    assert main([*base, "--out", str(tmp_path / "plain.png")]) == 0
+    assert main([*base, "--shadow-bundles", "--out", str(tmp_path / "bundled.png")]) == 0
+    plain, _ = read_image(tmp_path / "plain.png")
+    bundled, _ = read_image(tmp_path / "bundled.png")
+    assert np.all(bundled.astype(float) <= plain.astype(float) + 1e-3)
