@@ -23,7 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from app.analysis.results import gpu_info, write_json  # noqa: E402
 from app.gpu.context import describe, headless_context  # noqa: E402
-from app.gpu.frame_timing import time_frames  # noqa: E402
+from app.gpu.frame_timing import time_alternately  # noqa: E402
 from app.gpu.renderer import Renderer  # noqa: E402
 from app.model import zoom  # noqa: E402
 from app.model.params import load_scene  # noqa: E402
@@ -37,13 +37,24 @@ def scene_at(name: str, width: int, height: int):
                                params=dataclasses.replace(s.params, block=3))
 
 
-def measure(ctx, scene, precision: str, frames: int, rounds: int = 2) -> dict:
-    timed = {b: Renderer(ctx, scene.width, scene.height, precision=precision, shadow_bundles=b == "bundles")
-             for b in BUILDS}
-    blocks = {b: [] for b in BUILDS}
-    for _ in range(rounds):                      # alternately: the same clocks for both
-        for b, r in timed.items():
-            blocks[b].append(time_frames(ctx, r, scene, max(1, frames // rounds), 2))
+class Builds:
+    """The plain and bundled renderers per precision, timing and counting, made once and resized
+    per view, so that no view compiles again what an earlier one compiled."""
+
+    def __init__(self, ctx):
+        self.ctx, self._made = ctx, {}
+
+    def get(self, precision: str, build: str, counting: bool = False) -> Renderer:
+        key = (precision, build, counting)
+        if key not in self._made:
+            self._made[key] = Renderer(self.ctx, 16, 16, precision=precision, shadow_bundles=build == "bundles",
+                                       count_de_evaluations=counting)
+        return self._made[key]
+
+
+def measure(ctx, builds: Builds, scene, precision: str, frames: int, rounds: int = 2) -> dict:
+    timed = {b: builds.get(precision, b) for b in BUILDS}
+    blocks = time_alternately(ctx, timed, scene, frames, 2, rounds)   # the same clocks for both
     row = {"view": scene.name, "precision": precision, "size": [scene.width, scene.height]}
     frames_of = {}
     for b, r in timed.items():
@@ -51,14 +62,12 @@ def measure(ctx, scene, precision: str, frames: int, rounds: int = 2) -> dict:
         passes = {k: float(np.median([x["passes_ms"][k]["median"] for x in blocks[b]]))
                   for k in blocks[b][0].get("passes_ms", {})}
         frames_of[b] = r.read()
-        counter = Renderer(ctx, scene.width, scene.height, precision=precision, shadow_bundles=b == "bundles",
-                           count_de_evaluations=True)
+        counter = builds.get(precision, b, counting=True)
+        counter.resize(scene.width, scene.height)
         counter.render(scene)
         counts = counter.read().de_evaluations
-        counter.release()
         row[b] = {"ms": ms, "passes_ms": passes, "blocks": blocks[b],
                   "de_per_pixel": {k: v / (scene.width * scene.height) for k, v in counts.items()}}
-        r.release()
     hit = frames_of["plain"].hit
     changed = np.abs(frames_of["bundles"].color - frames_of["plain"].color).max(axis=-1) > 1e-4
     row["changed_pct_of_hits"] = 100.0 * float(changed[hit].mean()) if hit.any() else 0.0
@@ -86,8 +95,9 @@ def main(argv=None) -> int:
              "| view | precision | size | plain ms (pass 3) | bundles ms (bundle + pass 3) | bundles / plain | "
              "pass 3 + bundle DE/px, plain -> bundles | hit pixels changed |", "|---|---|---|---|---|---|---|---|"]
     started = time.perf_counter()
+    builds = Builds(ctx)
     for name, precision, (w, h) in plan:
-        row = measure(ctx, scene_at(name, w, h), precision, args.frames if w * h <= 2_000_000 else 6)
+        row = measure(ctx, builds, scene_at(name, w, h), precision, args.frames if w * h <= 2_000_000 else 6)
         rows.append(row)
         p, b = row["plain"], row["bundles"]
         de = lambda x: x["de_per_pixel"].get("pass3", 0.0) + x["de_per_pixel"].get("bundle", 0.0)

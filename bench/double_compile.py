@@ -51,7 +51,7 @@ def main(argv=None) -> int:
     # the shadow bundles (their pass and pass 3's reading of them) once, in the default build
     builds = [(p, c, f, False) for p, c, f in itertools.product(("compute", "fragment"), (False, True), (True, False))]
     builds.insert(1, ("compute", False, True, True))
-    for passes, counting, fixed, bundles in builds:
+    for done, (passes, counting, fixed, bundles) in enumerate(builds, 1):
         r = Renderer(ctx, 15, 15, passes=passes, count_de_evaluations=counting, fixed_iterations=fixed,
                      precision="double", shadow_bundles=bundles)
         for scene in scenes():
@@ -62,8 +62,8 @@ def main(argv=None) -> int:
                                                             "fixed_iterations": fixed, "log": str(e)})
         compiled += len(r._programs)
         r.release()
-        data = {"device": describe(ctx), "programs_compiled": compiled, "builds_done": builds.index(
-            (passes, counting, fixed, bundles)) + 1, "builds": len(builds), "failures": list(failures.values())}
+        data = {"device": describe(ctx), "programs_compiled": compiled, "builds_done": done, "builds": len(builds),
+                "failures": list(failures.values())}
         (args.out / "double-compile.json").write_text(json.dumps(data, indent=1) + "\n")   # after every build: a cap keeps it
     print(f"double build on {data['device']}: {compiled} programs compiled, {len(failures)} distinct failures"
           + "".join(f"\n  {k}" for k in failures))

@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from app.analysis.results import write_json
 from app.model import zoom  # noqa: E402
 from app.analysis.results import gpu_info  # noqa: E402
-from app.gpu.frame_timing import time_frames  # noqa: E402
+from app.gpu.frame_timing import time_alternately  # noqa: E402
 from app.gpu.context import describe, headless_context  # noqa: E402
 from app.model.params import load_scene  # noqa: E402
 from app.gpu.renderer import Renderer  # noqa: E402
@@ -41,16 +41,8 @@ def views(width: int, height: int, method: str, block: int = 3):
 
 def measure_pair(ctx, renderers, scene, frames: int, warmup: int, rounds: int = 2) -> dict:
     """float and double alternately, `rounds` blocks of frames each; medians over all blocks."""
-    out = {}
-    samples = {p: [] for p in renderers}
-    walls = {p: [] for p in renderers}
-    for _ in range(rounds):
-        for precision, r in renderers.items():
-            r.resize(scene.width, scene.height)
-            t = time_frames(ctx, r, scene, max(1, frames // rounds), warmup)
-            samples[precision].append(t["ms"]["median"])
-            walls[precision].append(t.get("wall_ms", {}).get("median"))
-            out.setdefault(precision, []).append(t)
+    out = time_alternately(ctx, renderers, scene, frames, warmup, rounds)
+    samples = {p: [t["ms"]["median"] for t in out[p]] for p in renderers}
     result = {}
     for precision in renderers:
         ms = sorted(samples[precision])[len(samples[precision]) // 2]
