@@ -60,13 +60,15 @@ ShadowBundle marchBundle(real3 c, float R, float offset, vec3 light, float handO
         // largest h with rho + h + (hit margin at s + h) <= d
         float h = (d - rho - uShadowAlpha * k * s) / (1.0 + uShadowAlpha * k);
         if (h >= 0.25 * d) {         // at least a quarter of a ray's own step: a bundle step
-            if (!bundled) b.start = s / D;
-            bundled = true;
-            b.ratio = min(b.ratio, d / s);
             // a ray's own step from a point of this part is at most d + rho + h long, and its part
             // is at least h (1 - R / D) long
             reach = max(reach, d + rho + h);
-            if (b.steps == 0.0) b.reach = reach;
+            if (!bundled) {
+                b.start = s / D;
+                b.reach = reach;
+                bundled = true;
+            }
+            b.ratio = min(b.ratio, d / s);
             b.steps += h * (1.0 - R / D) / reach;
             s += h;
             b.stop = s >= sEnd && handOver >= 1.0 ? 1.0 : s / D;

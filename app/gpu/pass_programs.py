@@ -59,23 +59,20 @@ class PassPrograms:
         if self.passes == "compute":
             group = {"WORK_GROUP_X": PIXEL_WORK_GROUP[0], "WORK_GROUP_Y": PIXEL_WORK_GROUP[1]}
             out["pass2"] = self.program({"compute_shader": "march_pass.comp"}, {**march, **group})
-            out["pass3"] = self.program({"compute_shader": "shade_pass.comp"}, {**shade, **group})
+            pass3 = self.program({"compute_shader": "shade_pass.comp"}, {**shade, **group})
         else:
             out["pass2"] = self.program({"vertex_shader": "fullscreen.vert", "fragment_shader": "march_pass.frag"},
                                         march)
-            out["pass3"] = self.program({"vertex_shader": "fullscreen.vert", "fragment_shader": "shade_pass.frag"},
-                                        shade)
-        if shadow_accel:    # between passes 2 and 3
-            pass3 = out.pop("pass3")
+            pass3 = self.program({"vertex_shader": "fullscreen.vert", "fragment_shader": "shade_pass.frag"}, shade)
+        # between passes 2 and 3 (the dict's order is the order the passes run in)
+        if shadow_accel:
             out["shadow"] = self.program({"compute_shader": "shadow_accel.comp"}, {
                 **common, "SHADOW_BLOCK_SIZE": SHADOW_BLOCK, "WORK_GROUP_X": PIXEL_WORK_GROUP[0],
                 "WORK_GROUP_Y": PIXEL_WORK_GROUP[1], "RIDING_THETA_SAFETY": f"{THETA_SAFETY:.6f}"})
-            out["pass3"] = pass3
-        if bundles:         # between passes 2 and 3 too
-            pass3 = out.pop("pass3")
+        if bundles:
             out["bundle"] = self.program({"compute_shader": "shadow_bundle.comp"}, {
                 **common, "SHADOW_BUNDLE_SIZE": BUNDLE_TILE, "SHADOW_BUNDLE_COARSE": BUNDLE_COARSE})
-            out["pass3"] = pass3
+        out["pass3"] = pass3
         return out
 
     def reload_changed(self) -> list[str]:
