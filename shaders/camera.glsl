@@ -28,6 +28,11 @@ vec2 imagePlane(vec2 pixel) {
                 (1.0 - 2.0 * pixel.y / size.y) * uTanHalfFov);
 }
 
+// The texel that holds a pixel in the passes' textures (framebuffer rows run bottom-up).
+ivec2 texelOfPixel(ivec2 pixel) {
+    return ivec2(pixel.x, uImageSize.y - 1 - pixel.y);
+}
+
 vec3 rayDirection(vec2 plane) {
     return normalize(uForward + plane.x * uRight + plane.y * uUp);
 }

@@ -1,6 +1,5 @@
 // Compute shaders that do per-pixel work: one invocation per pixel of the tile [uTileOrigin, uTileEnd)
-// (image pixels, j from the top), and the texel that holds a pixel in the passes' textures
-// (framebuffer rows run bottom-up, as in fragment_pixel.glsl).
+// (image pixels, j from the top).
 // Requires: camera.glsl (uImageSize), WORK_GROUP_X and WORK_GROUP_Y.
 
 layout(local_size_x = WORK_GROUP_X, local_size_y = WORK_GROUP_Y) in;
@@ -12,8 +11,4 @@ uniform ivec2 uTileEnd;      // one past its last pixel
 bool computePixel(out ivec2 pixel) {
     pixel = uTileOrigin + ivec2(gl_GlobalInvocationID.xy);
     return all(lessThan(pixel, uTileEnd));
-}
-
-ivec2 texelOfPixel(ivec2 pixel) {
-    return ivec2(pixel.x, uImageSize.y - 1 - pixel.y);
 }

@@ -23,8 +23,6 @@ layout(local_size_x = SHADOW_BUNDLE_COARSE, local_size_y = SHADOW_BUNDLE_COARSE)
 uniform ivec2 uTileOrigin;   // first coarse tile of the dispatch
 uniform ivec2 uTileEnd;      // one past its last
 
-ivec2 texelOfPixel(ivec2 pixel) { return ivec2(pixel.x, uImageSize.y - 1 - pixel.y); }
-
 // A bundle may take this many times a ray's step budget: its cost is shared by a whole tile. The
 // coarse bundle reaches far from a deep zoom's surface (~log(1 / depth) / log(1 + sin) steps).
 #define FINE_STEP_FACTOR 4
