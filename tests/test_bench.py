@@ -2,6 +2,7 @@
 of the table and the sweep end to end on llvmpipe (results and JSON checked, not the speed)."""
 
 import json
+from collections import deque
 import math
 import sys
 
@@ -99,6 +100,12 @@ def test_time_frames_drops_garbage_timer_reads():
     assert ok["total_ms"]["min"] == 3.0 and ok["total_ms"]["max"] == 5.0
     bad = frame_timing.time_frames(Ctx(), Fake(True), None, frames=4, warmup=3)
     assert bad["ms_source"] == "wall" and bad["frames_with_garbage_timer"] == 4 and "pass2" not in bad["passes_ms"]
+    # a timer that keeps only its newest frames (PassTimer's `keep`), filled by the warm-up: the
+    # timed frames are still the ones read
+    full = Fake(False)
+    full.timer.completed = deque(maxlen=16)
+    kept = frame_timing.time_frames(Ctx(), full, None, frames=9, warmup=40)
+    assert kept["ms_source"] == "gpu" and kept["total_ms"]["n"] == 9
 
 
 def test_reference_is_what_the_readme_says():

@@ -101,13 +101,14 @@ def _time_once(ctx, renderer, scene: Scene, frames: int, warmup: int, warmup_s: 
     """
     warm_up(ctx, renderer, scene, warmup, warmup_s)
     renderer.timer.wait()
-    first = len(renderer.timer.completed)
     wall = wall_ms(ctx, lambda: renderer.render(scene), frames)
     renderer.timer.wait()
     per_pass: dict[str, list[float]] = {}
     totals, garbage = [], 0
     floor = min(wall) / UNTRUSTED_TIMER_RATIO
-    for timings in list(renderer.timer.completed)[first:first + frames]:
+    # the timed frames are the newest `frames` collected (the warm-up's were collected before
+    # them); counted from the end, as `completed` keeps only its newest entries
+    for timings in list(renderer.timer.completed)[-frames:]:
         if sum(timings.values()) < floor:     # llvmpipe: compute dispatches read ~0 ns
             garbage += 1
             continue
