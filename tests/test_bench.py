@@ -216,12 +216,33 @@ def test_an_interrupted_sweep_keeps_what_it_measured(tmp_path, capsys, monkeypat
 def test_builds_multiply_methods_and_label_the_choice():
     built = methods.with_builds(methods.parse_methods("classic,accel3"), ["fragment", "compute"], ["trig"])
     assert [m.label for m in built] == ["classic/fragment", "accel3/fragment", "classic/compute", "accel3/compute"]
-    assert {m.build for m in built} == {("fragment", "trig", "none"), ("compute", "trig", "none")}
+    assert {m.build for m in built} == {("fragment", "trig", "none", "plain"), ("compute", "trig", "none", "plain")}
     assert main(["bench", "--passes", "vertex", "--out", "x.json"]) == 2
     relaxed = methods.with_builds(methods.parse_methods("accel3"), ["compute"], ["auto"], ["none", "ban"])
     assert [m.label for m in relaxed] == ["accel3/none", "accel3/ban"]
-    assert [m.build for m in relaxed] == [("compute", "auto", "none"), ("compute", "auto", "ban")]
+    assert [m.build for m in relaxed] == [("compute", "auto", "none", "plain"), ("compute", "auto", "ban", "plain")]
     assert main(["bench", "--relaxation", "fast", "--out", "x.json"]) == 2
+    shadowed = methods.with_builds(methods.parse_methods("classic"), ["compute"], ["auto"], ["none"],
+                                   ["plain", "bundles"])
+    assert [m.label for m in shadowed] == ["classic/plain", "classic/bundles"]
+    assert main(["bench", "--shadow-rays", "fast", "--out", "x.json"]) == 2
+
+
+def test_shadow_rays_pick_the_renderers_shadow_passes(tmp_path):
+    """--shadow-rays plain,riding,bundles renders each row with its own shadow passes (the riding
+    and bundle passes timed in its frame), speed-ups against the classic of the same build."""
+    out = tmp_path / "sr.json"
+    assert main(["bench", "--scenes", "front", "--width", "16", "--height", "16", "--frames", "1",
+                 "--methods", "classic,accel3", "--shadows", "on", "--passes", "compute",
+                 "--shadow-rays", "plain,riding,bundles", "--no-skips", "--no-flip", "--no-ceiling",
+                 "--out", str(out)]) == 0
+    rows = {r["method"]: r for r in json.loads(out.read_text())["configurations"]}
+    assert set(rows) == {f"{m}/{sr}" for m in ("classic", "accel3") for sr in ("plain", "riding", "bundles")}
+    for label, r in rows.items():
+        shadow_pass = {"plain": set(), "riding": {"shadow"}, "bundles": {"bundle"}}[r["shadow_rays"]]
+        assert {"shadow", "bundle"} & set(r["de_per_pixel"]) == shadow_pass, label
+        assert r["finite"] and r["counting_build_identical"]
+        assert (r["speedup_vs_classic_pct"] == 0.0) == label.startswith("classic"), label
 
 
 def _probe_points(invocations: int, samples: int) -> np.ndarray:

@@ -72,6 +72,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--relaxation", default="none",
                         help="march step rules to run side by side (none: plain steps; keinert: "
                              "over-relaxation with fallback; ban: automatic step relaxation; default none)")
+    parser.add_argument("--shadow-rays", default="plain",
+                        help="shadow-ray accelerations to run side by side (plain; riding: riding on a ray "
+                             "from the light; bundles: shadow bundles; default plain)")
     parser.add_argument("--no-ceiling", dest="ceiling", action="store_false",
                         help="table mode: skip the DE-throughput probe (the ceiling the frames are compared with)")
     parser.add_argument("--no-skips", dest="skips", action="store_false", help="table mode: omit the skip timings")

@@ -54,17 +54,19 @@ class Bench:
         return renderer
 
     def renderer(self, counting: bool = False, define: str | None = None, build: tuple = ("compute", "auto")):
-        """build: (passes, de) or (passes, de, relaxation), as Method.build gives it; one renderer per
-        distinct build (the relaxation defaults to none, and the COUNT_DE_EVALUATIONS skip is the
-        counting build)."""
+        """build: (passes, de[, relaxation[, shadow_rays]]), as Method.build gives it; one renderer per
+        distinct build (the relaxation defaults to none, the shadow rays to plain, and the
+        COUNT_DE_EVALUATIONS skip is the counting build)."""
         if define == "COUNT_DE_EVALUATIONS":
             counting, define = True, None
-        build = (tuple(build) + ("none",))[:3]
+        build = (tuple(build) + ("none", "plain")[len(build) - 2:])[:4]
         key = (counting, define, build)
         if key not in self._renderers:
             self._renderers[key] = self._Renderer(self.ctx, self.width, self.height, count_de_evaluations=counting,
                                                   extra_defines={define: True} if define else {},
-                                                  passes=build[0], de=build[1], relaxation=build[2])
+                                                  passes=build[0], de=build[1], relaxation=build[2],
+                                                  accelerate_shadows=build[3] == "riding",
+                                                  shadow_bundles=build[3] == "bundles")
         return self._renderers[key]
 
     def release(self):

@@ -25,7 +25,8 @@ class Method:
     """A rendering method as benchmarked: `label` in tables, `method` and `block` for the Scene;
     `riding_factor` (labels like accel3@0.75) overrides the parameter for accel variants; `passes`
     and `de` pick the renderer's build (renderer.PASS_TYPES, renderer.DE_KINDS), `relaxation` the
-    march's step rule (march_relaxation.RELAXATIONS)."""
+    march's step rule (march_relaxation.RELAXATIONS), `shadow_rays` how shadow rays are accelerated
+    (SHADOW_RAYS: plain, riding from the light, bundles)."""
     label: str
     method: str
     block: int
@@ -33,22 +34,28 @@ class Method:
     passes: str = "compute"
     de: str = "auto"
     relaxation: str = "none"
+    shadow_rays: str = "plain"
 
     @property
-    def build(self) -> tuple[str, str, str]:
-        return self.passes, self.de, self.relaxation
+    def build(self) -> tuple[str, str, str, str]:
+        return self.passes, self.de, self.relaxation, self.shadow_rays
+
+
+#: how shadow rays are accelerated: not at all, riding on a ray from the light (Renderer's
+#: accelerate_shadows, docs/shadow-riding.md), or in bundles (shadow_bundles, docs/shadow-bundles.md)
+SHADOW_RAYS = ("plain", "riding", "bundles")
 
 
 def with_builds(methods: list[Method], passes: list[str], des: list[str],
-                relaxations: list[str] = ("none",)) -> list[Method]:
-    """Every method once per pass type, DE kind and relaxation; labels gain /PASSES/DE/RELAXATION
-    where there is a choice."""
+                relaxations: list[str] = ("none",), shadow_rays: list[str] = ("plain",)) -> list[Method]:
+    """Every method once per pass type, DE kind, relaxation and shadow-ray acceleration; labels gain
+    /PASSES/DE/RELAXATION/SHADOW_RAYS where there is a choice."""
     out = []
-    for p, d, x in itertools.product(passes, des, relaxations):
+    for p, d, x, sr in itertools.product(passes, des, relaxations, shadow_rays):
         for m in methods:
             tag = "".join(f"/{v}" for v, many in ((p, len(passes) > 1), (d, len(des) > 1),
-                                                  (x, len(relaxations) > 1)) if many)
-            out.append(dataclasses.replace(m, label=m.label + tag, passes=p, de=d, relaxation=x))
+                                                  (x, len(relaxations) > 1), (sr, len(shadow_rays) > 1)) if many)
+            out.append(dataclasses.replace(m, label=m.label + tag, passes=p, de=d, relaxation=x, shadow_rays=sr))
     return out
 
 

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from app.analysis import metrics
-from app.analysis.bench.methods import Method, parse_methods, split_list, sweep_values, with_builds
+from app.analysis.bench.methods import SHADOW_RAYS, Method, parse_methods, split_list, sweep_values, with_builds
 from app.analysis.bench.notes import SKIPS
 from app.analysis.bench import plot as plotting
 from app.analysis.bench.sweep import ERROR_METRICS
@@ -46,7 +46,8 @@ def plan(args, default_scenes) -> Plan:
     passes = args.passes or ("compute" if args.sweep else "fragment,compute")
     methods = with_builds(parse_methods(args.methods), _choices(passes, PASS_TYPES, "--passes"),
                           _choices(args.de, DE_KINDS, "--de"),
-                          _choices(args.relaxation, RELAXATIONS, "--relaxation"))
+                          _choices(args.relaxation, RELAXATIONS, "--relaxation"),
+                          _choices(args.shadow_rays, SHADOW_RAYS, "--shadow-rays"))
     shadow_mode = args.shadows or ("on" if args.sweep else "both")
     pl = Plan(frames, scenes, methods, _param_overrides(args), {"both": [True, False], "on": [True],
                                                                 "off": [False]}[shadow_mode], out=Path("."))

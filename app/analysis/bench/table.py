@@ -35,7 +35,8 @@ def run_table(bench: Bench, scenes: list[Scene], methods: list[Method], shadow_m
                 s = configure(scene, m, shadows, bench.width, bench.height, **params)
                 result, frame = bench.measure(s, build=m.build)
                 row = {"scene": scene.name, "shadows": shadows, "method": m.label, "passes": m.passes,
-                       "de": m.de, "relaxation": m.relaxation, "ao": s.ao, "exhausted": s.exhausted,
+                       "de": m.de, "relaxation": m.relaxation,
+                       "shadow_rays": m.shadow_rays, "ao": s.ao, "exhausted": s.exhausted,
                        "refine_hits": s.refine_hits, "pixels": bench.width * bench.height,
                        "params": dataclasses.asdict(s.params),
                        **result,
@@ -45,7 +46,7 @@ def run_table(bench: Bench, scenes: list[Scene], methods: list[Method], shadow_m
                 rows.append((row, frame, s, m))
                 bench.progress.step(f"{scene.name} shadows {'on' if shadows else 'off'} {m.label}: "
                                     f"{fnum(result['ms']['median'])} ms")
-            baseline = classics.get(("fragment", "trig", "none"))   # the thesis' path: what every change is against
+            baseline = classics.get(("fragment", "trig", "none", "plain"))   # the thesis' path: what every change is against
             for row, frame, s, m in rows:
                 if baseline is not None and row is not baseline[2]:
                     row["speedup_vs_thesis_path_pct"] = speedup(baseline[2], row)[0]
