@@ -4,6 +4,10 @@
 // COHERENT: the invocations of a work group evaluate neighbouring points, so their orbits escape
 // after the same number of iterations (no divergence); otherwise every invocation takes its own
 // point in the ball of radius 1.3 around the bulb (divergent iteration counts, as at a silhouette).
+// SATURATED: coherent points with |c| < 0.22, whose Mandelbulb orbits never escape for any power
+// p >= 2 (|z^p + c| <= |z|^p + |c| <= |z| while |z| <= 1/2 and |c| <= 1/4): every evaluation runs all
+// its iterations, so the cost of an evaluation's set-up and log is spread over the most iterations.
+// That is the best iterations per second this DE build can reach: the ceiling a frame compares with.
 // With COUNT_DE_EVALUATIONS each invocation stores the iterations of the fractal's map its
 // evaluations took instead, so that the ceiling can be given in iterations per second.
 
@@ -24,11 +28,16 @@ vec3 hash3(uint n) {
 }
 
 void main() {
-    uint id = gl_GlobalInvocationID.x;
+    // work groups in rows of gl_NumWorkGroups.x (a GL implementation may cap a dispatch's x at 65535)
+    uint group = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
+    uint id = group * gl_WorkGroupSize.x + gl_LocalInvocationID.x;
     float sum = 0.0;
     for (int k = 0; k < SAMPLES; k++) {
-#ifdef COHERENT
-        vec3 p = (hash3(gl_WorkGroupID.x * uint(SAMPLES) + uint(k)) * 2.0 - 1.0) * 1.3
+#if defined(SATURATED)
+        vec3 p = (hash3(group * uint(SAMPLES) + uint(k)) * 2.0 - 1.0) * 0.12
+                 + 1e-4 * vec3(gl_LocalInvocationID.x);
+#elif defined(COHERENT)
+        vec3 p = (hash3(group * uint(SAMPLES) + uint(k)) * 2.0 - 1.0) * 1.3
                  + 1e-4 * vec3(gl_LocalInvocationID.x);
 #else
         vec3 p = (hash3(id * uint(SAMPLES) + uint(k)) * 2.0 - 1.0) * 1.3;

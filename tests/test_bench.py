@@ -288,13 +288,41 @@ def test_ceiling_probe_counts_evaluations_and_iterations_per_second(gl_context):
     scene = load_scene("front")
     p = scene.params
     rates = de_throughput(gl_context, scene, invocations=1 << 12, samples=2, repeats=1)
-    assert set(rates) == {f"{k}{s}" for k in ("coherent", "divergent")
-                          for s in ("", "_wall", "_iterations", "_iterations_per_evaluation")}
-    assert all(v > 0 for v in rates.values())
+    assert set(rates) == {f"{k}{s}" for k in ("coherent", "divergent", "saturated")
+                          for s in ("", "_wall", "_iterations", "_iterations_per_evaluation")} | {
+                              "ceiling_kind", "ceiling_iterations"}
+    assert all(v > 0 for k, v in rates.items() if k != "ceiling_kind" and v is not None)
+    assert all(rates[k + "_wall"] > 0 for k in ("coherent", "divergent", "saturated"))
+    # the saturated points' orbits never escape: every evaluation runs all its iterations
+    assert rates["saturated_iterations_per_evaluation"] == p.iterations
+    timed = [rates[k + "_iterations"] for k in ("coherent", "divergent", "saturated") if rates[k] is not None]
+    assert rates["ceiling_iterations"] == (max(timed) if timed else None)   # llvmpipe: compute reads ~0 ns
     r = radii(p.power, p.bailout)
     expected = _iterations(_probe_points(1 << 12, 2), p.power, p.iterations, r["uEscapeRadius"], r["uFarRadius"])
     assert rates["divergent_iterations_per_evaluation"] == pytest.approx(expected.mean(), rel=0.003)
     assert 0 < rates["coherent_iterations_per_evaluation"] <= p.iterations
+
+
+def test_frames_are_compared_with_the_fastest_point_set_of_the_probe():
+    """The `iterations/s of ceiling` column divides by the most iterations per second of the three
+    point sets, whichever it is, and the table says which one that was."""
+    from app.analysis.bench.markdown import ceiling_markdown
+    from app.analysis.bench.table import add_ceiling_fractions
+    probe = {"coherent": 4e9, "coherent_iterations": 8e9, "coherent_iterations_per_evaluation": 2.0,
+             "divergent": 1e9, "divergent_iterations": 2e9, "divergent_iterations_per_evaluation": 2.0,
+             "saturated": 2e9, "saturated_iterations": 20e9, "saturated_iterations_per_evaluation": 10.0,
+             "ceiling_kind": "saturated", "ceiling_iterations": 20e9}
+    row = {"ms": {"median": 1.0}, "ms_source": "gpu", "de_per_pixel": {"total": 10.0}, "pixels": 100_000,
+           "iterations_per_pixel": {"total": 40.0}, "de": "auto"}
+    wall_only = {**row, "ms_source": "wall"}
+    result = {"ceiling": {"auto": probe}, "configurations": [row, wall_only]}
+    add_ceiling_fractions(result)
+    assert row["iterations_per_second"] == pytest.approx(4e9)
+    assert row["ceiling_fraction"]["ceiling"] == pytest.approx(0.2)
+    assert row["ceiling_fraction"]["divergent"] == pytest.approx(2.0)
+    assert "ceiling_fraction" not in wall_only        # never a wall time against the GPU's probe
+    text = ceiling_markdown(result["ceiling"])
+    assert "saturated 20.0 G" in text and "ceiling: saturated" in text
 
 
 def test_a_sweep_renders_each_method_with_its_own_build(tmp_path, monkeypatch):

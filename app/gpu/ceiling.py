@@ -2,11 +2,14 @@
 
 shaders/de_throughput.comp evaluates the DE with the render's own specialisation (renderer.de_defines)
 at many points, once with neighbouring invocations on neighbouring points (`coherent`: no
-divergence between the lanes of a warp) and once on independent random points (`divergent`). The
-cost of a DE evaluation is its iterations of the fractal's map, and a frame's points (most of them
-escaping after one or two iterations) iterate less per evaluation than these, so the ceiling is
-given in iterations per second as well: a frame's iterations per second divided by that is how far
-the renderer is from the card.
+divergence between the lanes of a warp), once on independent random points (`divergent`), and once
+on neighbouring points whose orbits never escape (`saturated`: every evaluation runs all its
+iterations). The cost of a DE evaluation is its iterations of the fractal's map, and a frame's points
+(most of them escaping after one or two iterations) iterate less per evaluation than these, so the
+ceiling is given in iterations per second: `ceiling_iterations`, the most of the three kinds (the
+saturated one for the Mandelbulb). No frame can iterate faster than that, since its evaluations
+iterate at most as often and also march; a frame's iterations per second divided by it is how far the
+renderer is from the card.
 """
 
 from __future__ import annotations
@@ -20,59 +23,83 @@ from app.model.parameters import uniform_values
 from app.model.params import Scene
 from app.gpu.specialisation import de_defines
 from app.gpu.shaders import SHADER_DIR, load
+from app.gpu.frame_timing import GARBAGE_TIMER_MS, UNTRUSTED_TIMER_RATIO
 from app.gpu.timing import PassTimer
 
 #: invocations x samples per dispatch: 67 M evaluations, over 15 times an H100 full (132 SMs x 2048 threads)
 INVOCATIONS = 1 << 22
 SAMPLES = 16
 
+#: the probe's point sets (shaders/de_throughput.comp)
+KINDS = ("coherent", "divergent", "saturated")
+
 
 def de_throughput(ctx, scene: Scene, *, de_kind: str = "auto", repeats: int = 5,
                   invocations: int = INVOCATIONS, samples: int = SAMPLES, shader_dir=SHADER_DIR) -> dict:
-    """{"coherent": DE/s, "divergent": DE/s} from GPU timer queries, and the same from wall time
-    (`*_wall`: each dispatch finished before the clock stops), the best of `repeats` dispatches;
-    `*_iterations`: iterations of the fractal's map per second (a separate counting dispatch counts
-    them), the ceiling a frame's own iteration rate compares with (its points iterate less or more
-    per evaluation than these)."""
+    """{KIND: DE/s} per KINDS from GPU timer queries (None where the driver's timer reads nothing
+    trustworthy, as llvmpipe's does for compute), and the same from wall time (`KIND_wall`: each
+    dispatch finished before the clock stops), the best of `repeats` dispatches; `KIND_iterations`:
+    iterations of the fractal's map per second (a separate counting dispatch counts them);
+    `ceiling_iterations` and `ceiling_kind`: the most iterations per second of the kinds and which
+    kind gave it, the ceiling a frame's own iteration rate compares with."""
     out = {}
+    grid = _grid(invocations // 64)
     timer = PassTimer(ctx)
     buf = ctx.buffer(reserve=4 * invocations)
     buf.bind_to_storage_buffer(0)
     try:
-        for kind in ("coherent", "divergent"):
+        for kind in KINDS:
             prog = _program(ctx, scene, de_kind, kind, samples, shader_dir, counting=False)
-            prog.run(invocations // 64)      # warm-up
+            prog.run(*grid)      # warm-up
             ctx.finish()
             times, walls = [], []
             for _ in range(repeats):
                 started = time.perf_counter()
                 timer.begin_frame()
                 timer.begin(kind)
-                prog.run(invocations // 64)
+                prog.run(*grid)
                 timer.end()
                 timer.end_frame()
                 ctx.finish()
                 walls.append(time.perf_counter() - started)
                 times.append(timer.wait()[kind] / 1e3)
             prog.release()
-            out[kind] = invocations * samples / max(min(times), 1e-9)
+            # frame_timing's rule: a read of 2^32 ns or under 1/50 of the wall time is not a timing
+            trusted = [t for t, w in zip(times, walls)
+                       if w / UNTRUSTED_TIMER_RATIO <= t < GARBAGE_TIMER_MS / 1e3]
+            out[kind] = invocations * samples / min(trusted) if trusted else None
             out[kind + "_wall"] = invocations * samples / min(walls)
             counting = _program(ctx, scene, de_kind, kind, samples, shader_dir, counting=True)
-            counting.run(invocations // 64)
+            counting.run(*grid)
             iterations = float(np.frombuffer(buf.read(), "f4").sum(dtype=np.float64))
             counting.release()
             out[kind + "_iterations_per_evaluation"] = iterations / (invocations * samples)
-            out[kind + "_iterations"] = out[kind] * out[kind + "_iterations_per_evaluation"]
+            out[kind + "_iterations"] = (None if out[kind] is None else
+                                         out[kind] * out[kind + "_iterations_per_evaluation"])
     finally:
         buf.release()
         timer.release()
+    timed = [k for k in KINDS if out[k] is not None]
+    out["ceiling_kind"] = max(timed, key=lambda k: out[k + "_iterations"]) if timed else None
+    out["ceiling_iterations"] = out[out["ceiling_kind"] + "_iterations"] if timed else None
     return out
+
+
+def _grid(groups: int) -> tuple[int, int]:
+    """(x, y) work groups, x * y == groups, x at most 32768: GL guarantees only 65535 per dimension."""
+    x = groups
+    while x > 32768:
+        if x % 2:
+            raise ValueError(f"{groups} work groups do not split into rows of at most 32768")
+        x //= 2
+    return x, groups // x
 
 
 def _program(ctx, scene: Scene, de_kind: str, kind: str, samples: int, shader_dir, counting: bool):
     """shaders/de_throughput.comp with the render's DE build, its uniforms set."""
     p = scene.params
     defines = {**de_defines(scene, de_kind), "SAMPLES": samples, "COHERENT": kind == "coherent",
+               "SATURATED": kind == "saturated",
                "COUNT_DE_EVALUATIONS": counting}
     prog = ctx.compute_shader(load("de_throughput.comp", defines, shader_dir=shader_dir).text)
     for name, value in {**uniform_values(p), **fractals.radii(scene.fractal, p)}.items():

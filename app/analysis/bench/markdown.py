@@ -33,6 +33,24 @@ def shading_note(cfg: list[dict]) -> str:
             f"{', '.join(sorted({'on' if c.get('refine_hits') else 'off' for c in cfg}))} (app/model/shading.py).")
 
 
+def _giga(x):
+    return None if x is None else x / 1e9
+
+
+def ceiling_markdown(ceiling: dict) -> str:
+    """The probe's rates per DE kind, and which point set is the ceiling of the last column."""
+    parts = []
+    for de, probe in ceiling.items():
+        rates = ", ".join(f"{k} {fnum(_giga(probe[k + '_iterations']), '.1f', '-')} G "
+                          f"({fnum(_giga(probe[k]), '.1f', '-')} G DE/s, "
+                          f"{probe[k + '_iterations_per_evaluation']:.2f} per evaluation)"
+                          for k in ("saturated", "coherent", "divergent") if k in probe)
+        parts.append(f"DE {de}: {rates}; ceiling: {probe.get('ceiling_kind') or '-'}")
+    return ("Ceiling (`app/gpu/ceiling.py`; GPU timer queries, `-` where the driver's are not trusted), "
+            "iterations of the fractal's map per second: " + "; ".join(parts)
+            + ". `iterations/s of ceiling` is each frame's iterations per second over the ceiling's.")
+
+
 def table_markdown(result: dict) -> str:
     cfg = result["configurations"]
     lines = ["### Time", "",
@@ -51,8 +69,10 @@ def table_markdown(result: dict) -> str:
               f"{_pct(c.get('speedup_vs_classic_gpu_pct'), c['method'] == 'classic')} | "
               f"{_pct(c.get('speedup_vs_classic_wall_pct'), c['method'] == 'classic')} | "
               f"{_ratio(c.get('speedup_vs_thesis_path_pct'))} | {fnum(c['de_per_pixel']['total'], '.1f')} | "
-              f"{fnum((c.get('ceiling_fraction') or {}).get('divergent'), '.0%', '-')} |")
+              f"{fnum((c.get('ceiling_fraction') or {}).get('ceiling'), '.0%', '-')} |")
     lines += ["", CLOCKS_NOTE]
+    if result.get("ceiling"):
+        lines += ["", ceiling_markdown(result["ceiling"])]
     lines += ["", "### Error", "",
               "| scene | shadows | method | mask % | depth med | depth p99 | FLIP | FLIP (no AO) | PSNR dB "
               "| vs classic: mask % | FLIP | PSNR dB | target |", "|---" * 13 + "|"]

@@ -77,9 +77,10 @@ def measure_ceiling(ctx, scene: Scene, params: dict, des: list[str]) -> dict:
 
 def add_ceiling_fractions(result: dict) -> None:
     """Each configuration's DE evaluations and iterations of the fractal's map per second inside its
-    frame, and the iteration rate as a fraction of the probe's divergent and coherent ceilings for the
-    same DE kind (an evaluation's cost is its iterations, and a frame's points iterate less per
-    evaluation than the probe's: DE evaluations per second would compare unlike work)."""
+    frame, and the iteration rate as a fraction of each of the probe's point sets for the same DE kind
+    and of its ceiling (`ceiling`: the most iterations per second of them). An evaluation's cost is
+    its iterations, and a frame's points iterate less per evaluation than the probe's saturated ones:
+    DE evaluations per second would compare unlike work."""
     ceiling = result.get("ceiling") or {}
     for c in result.get("configurations", []):
         ms, probe = c["ms"]["median"], ceiling.get(c.get("de"))
@@ -88,11 +89,11 @@ def add_ceiling_fractions(result: dict) -> None:
         seconds = ms / 1e3
         c["de_per_second"] = c["de_per_pixel"]["total"] * c["pixels"] / seconds
         iterations = c.get("iterations_per_pixel", {}).get("total")
-        if iterations is None or not probe.get("divergent_iterations"):
+        if iterations is None or not probe.get("ceiling_iterations"):
             continue
         c["iterations_per_second"] = iterations * c["pixels"] / seconds
         c["ceiling_fraction"] = {k: c["iterations_per_second"] / probe[k + "_iterations"]
-                                 for k in ("divergent", "coherent")}
+                                 for k in ("divergent", "coherent", "saturated", "ceiling")}
 
 
 def measure_skips(bench: Bench, scene: Scene, params: dict) -> list[dict]:
