@@ -1,13 +1,12 @@
-"""Where shadow bundles change the image (docs/shadow-bundles.md): per view, the hit pixels that
-are darker and lighter with bundles than with plain shadow rays. Usage: python bench/bundles_diff.py [SIZE]"""
+"""Where accelerated shadow rays change the image (docs/shadow-bundles.md, docs/shadow-riding.md):
+per view, the hit pixels that are darker and lighter with shadow bundles, and with shadow rays
+riding from the light, than with plain shadow rays. Usage: python bench/bundles_diff.py [SIZE]"""
 
 from __future__ import annotations
 
 import dataclasses
 import sys
 from pathlib import Path
-
-import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
@@ -19,21 +18,25 @@ from app.model.params import load_scene  # noqa: E402
 def main() -> int:
     size = int(sys.argv[1]) if len(sys.argv) > 1 else 960
     ctx = headless_context()
-    print(f"shadow bundles against plain shadow rays, accel3, shadows on, thesis look, {size} x {size}, {describe(ctx)}")
-    renderers = {b: Renderer(ctx, size, size, shadow_bundles=b) for b in (False, True)}
+    print(f"accelerated shadow rays against plain ones, accel3, shadows on, thesis look, {size} x {size}, "
+          f"{describe(ctx)}")
+    renderers = {"plain": Renderer(ctx, size, size), "bundles": Renderer(ctx, size, size, shadow_bundles=True),
+                 "riding": Renderer(ctx, size, size, accelerate_shadows=True)}
     for name in ("front", "broccolis", "cave", "back"):
         s = load_scene(name)
         s = dataclasses.replace(s, width=size, height=size, method="accel", shadows=True, look=None,
                                 params=dataclasses.replace(s.params, block=3))
         frames = {}
-        for b, r in renderers.items():
+        for kind, r in renderers.items():
             r.render(s)
-            frames[b] = r.read()
-        plain, bundled = frames[False], frames[True]
+            frames[kind] = r.read()
+        plain = frames["plain"]
         lum = lambda f: f.color[..., :3].sum(axis=-1)[plain.hit]
-        darker = int((lum(bundled) < lum(plain) - 1e-4).sum())
-        lighter = int((lum(bundled) > lum(plain) + 1e-4).sum())
-        print(f"{name}: {darker} hit pixels darker, {lighter} lighter, of {int(plain.hit.sum())}", flush=True)
+        for kind in ("bundles", "riding"):
+            darker = int((lum(frames[kind]) < lum(plain) - 1e-4).sum())
+            lighter = int((lum(frames[kind]) > lum(plain) + 1e-4).sum())
+            print(f"{name}, {kind}: {darker} hit pixels darker, {lighter} lighter, of {int(plain.hit.sum())} "
+                  f"({100.0 * (darker + lighter) / max(int(plain.hit.sum()), 1):.3f} % changed)", flush=True)
     return 0
 
 

@@ -121,6 +121,7 @@ void main() {
     sRadius[me] = R;
     sTMax[me] = tMax;
     sCount[me] = n;
+    memoryBarrierShared();   // the writes above seen by the whole work group once past the barrier
     barrier();
     bool inside = all(lessThan(coarse, uTileEnd));
     if (me == 0u) {
@@ -145,6 +146,7 @@ void main() {
         sHandOver = b.stop > b.start ? b.start : 1.0;
         if (inside) shadowBundles[uBundleTiles.y + coarse.y * uCoarseBundlesPerRow + coarse.x] = b;
     }
+    memoryBarrierShared();
     barrier();
     ShadowBundle b = NO_BUNDLE;
     if (n > 0) b = marchBundle(c, R, 2.0 * uAlpha * tMax * 1.0001, uLightPosition[0], sHandOver,
