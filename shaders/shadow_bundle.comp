@@ -7,7 +7,8 @@
 // their hit test. Pass 3 (shade.glsl) marches each shadow ray only outside the bundles' parts.
 // One work group per coarse tile of SHADOW_BUNDLE_COARSE^2 fine tiles, one invocation per fine
 // tile of SHADOW_BUNDLE_SIZE^2 pixels: the coarse bundle (its R from the fine tiles' balls) is
-// marched first, then each fine bundle up to where the coarse one takes over.
+// marched first, by all invocations together, then each fine bundle by its own invocation up to
+// where the coarse one takes over.
 
 #include "camera.glsl"
 #include "fractal.glsl"
@@ -30,46 +31,70 @@ uniform ivec2 uTileEnd;      // one past its last
 // Float directions put a ray's point up to a few ulps of its distance off the exact line.
 #define DIRECTION_EPSILON 1e-6
 
-// The bundle of the rays from the hit points within R (float) of c toward `light`, whose origins lie
-// up to `offset` off their hit points (shade.glsl starts a shadow ray 2 alpha t off the surface);
-// it ends at the fraction `handOver` of the way (where the coarse bundle takes over) or after
-// maxSteps DE evaluations.
-ShadowBundle marchBundle(real3 c, float R, float offset, vec3 light, float handOver, int maxSteps) {
-    ShadowBundle b = NO_BUNDLE;
+// The geometry shared by a bundle's marches: the rays from the hit points within R (float) of c
+// toward `light`, their origins up to `offset` off their hit points (shade.glsl starts a shadow ray
+// 2 alpha t off the surface).
+struct BundleAxis {
+    real3 c; vec3 axis; float R, offset, D, k;
+    float sBegin;   // where the axis starts: clear of the tile's own points
+    float sEnd;     // where it ends: the hand-over, the light, or out of the ball where rays can stop
+};
+
+BundleAxis bundleAxis(real3 c, float R, float offset, vec3 light, float handOver) {
+    BundleAxis a;
     vec3 toLight = vec3(real3(light) - c);
-    float D = length(toLight);
-    vec3 axis = toLight / D;
+    a.c = c; a.R = R; a.offset = offset;
+    a.D = length(toLight);
+    a.axis = toLight / a.D;
     // a ray's distance from its hit point at axis distance s is at most s k (|L - P| <= D + R)
-    float k = 1.0 + R / D;
-    float tIn, tOut;
+    a.k = 1.0 + R / a.D;
     // every ray is inside its hit region's ball at the start and leaves it for good: once the axis
     // point is this far out, all of them are past it
+    float tIn, tOut;
     float outer = hitRegionRadius(vec3(c), uShadowAlpha) * (1.0 + uShadowAlpha) + 2.0 * R + offset;
-    if (!ballInterval(vec3(c), axis, outer, tIn, tOut)) tOut = 0.0;
-    float sEnd = min(tOut, D);
-    float s = 2.0 * (R + offset);   // the axis starts clear of the tile's own points
+    if (!ballInterval(vec3(c), a.axis, outer, tIn, tOut)) tOut = 0.0;
+    a.sEnd = min(min(tOut, a.D), handOver * a.D);
+    a.sBegin = 2.0 * (R + offset);
+    return a;
+}
+
+// The largest h with rho + h + (hit margin at s + h) <= d at axis distance s, where DE(x(s)) = d:
+// the part [s, s + h] of every ray of the bundle passes no hit test (docs/shadow-bundles.md). rho:
+// how far a ray lies from the axis point there.
+float bundleStep(BundleAxis a, float s, float d, out float rho) {
+    rho = a.R * (1.0 - s / a.D) + a.offset + DIRECTION_EPSILON * s
+          + 4.0 * float(REAL_EPSILON) * (float(length(a.c)) + s);
+    return (d - rho - uShadowAlpha * a.k * s) / (1.0 + uShadowAlpha * a.k);
+}
+
+// A part is a bundle step when it is at least a quarter of a ray's own step there.
+bool isBundleStep(float h, float d) { return h >= 0.25 * d; }
+
+// The fine bundle of one tile, marched by one invocation: it ends at the fraction `handOver` of the
+// way (where the coarse bundle takes over) or after maxSteps DE evaluations.
+ShadowBundle marchBundle(real3 c, float R, float offset, vec3 light, float handOver, int maxSteps) {
+    ShadowBundle b = NO_BUNDLE;
+    BundleAxis a = bundleAxis(c, R, offset, light, handOver);
+    float s = a.sBegin;
     bool bundled = false;
     float reach = 0.0;   // the largest DE any ray can see so far (non-decreasing)
-    sEnd = min(sEnd, handOver * D);
-    for (int steps = 0; steps < maxSteps && s < sEnd; steps++) {
-        float d = float(DE(c + real(s) * real3(axis)));
-        float rho = R * (1.0 - s / D) + offset + DIRECTION_EPSILON * s
-                    + 4.0 * float(REAL_EPSILON) * (float(length(c)) + s);
-        // largest h with rho + h + (hit margin at s + h) <= d
-        float h = (d - rho - uShadowAlpha * k * s) / (1.0 + uShadowAlpha * k);
-        if (h >= 0.25 * d) {         // at least a quarter of a ray's own step: a bundle step
+    for (int steps = 0; steps < maxSteps && s < a.sEnd; steps++) {
+        float d = float(DE(c + real(s) * real3(a.axis)));
+        float rho;
+        float h = bundleStep(a, s, d, rho);
+        if (isBundleStep(h, d)) {
             // a ray's own step from a point of this part is at most d + rho + h long, and its part
             // is at least h (1 - R / D) long
             reach = max(reach, d + rho + h);
             if (!bundled) {
-                b.start = s / D;
+                b.start = s / a.D;
                 b.reach = reach;
                 bundled = true;
             }
             b.ratio = min(b.ratio, d / s);
-            b.steps += h * (1.0 - R / D) / reach;
+            b.steps += h * (1.0 - R / a.D) / reach;
             s += h;
-            b.stop = s >= sEnd && handOver >= 1.0 ? 1.0 : s / D;
+            b.stop = s >= a.sEnd && handOver >= 1.0 ? 1.0 : s / a.D;
         } else if (bundled || d < uShadowAlpha * s) {
             break;                   // a surface near the bundle: each ray goes on alone from b.stop
         } else {
@@ -77,6 +102,97 @@ ShadowBundle marchBundle(real3 c, float R, float offset, vec3 light, float handO
         }
     }
     return b;
+}
+
+// The coarse bundle, marched by the whole work group together. Each round every invocation
+// evaluates the DE at one axis point, the points spaced by the growth of the last parts, and
+// invocation 0 chains their parts in order. A part [s, s + h] is valid wherever its point s lies, so
+// the bundle covers the parts that overlap from its start on; a gap (a point beyond the covered end)
+// starts the next round at that end with closer points. The step count over a part counts only its
+// length beyond what the earlier parts covered (docs/shadow-bundles.md). Before the bundle begins,
+// the first point whose part is a bundle step starts it, and a point where the axis meets a surface
+// (DE < shadowAlpha s) ends the march with no bundle, as the one-invocation march does.
+#define COOPERATIVE_LANES (SHADOW_BUNDLE_COARSE * SHADOW_BUNDLE_COARSE)
+shared float sSampleS[COOPERATIVE_LANES];
+shared float sSampleD[COOPERATIVE_LANES];
+shared float sBase, sGrowth, sCovered, sReach;
+shared bool sBundled, sDone;
+shared ShadowBundle sBundle;
+
+ShadowBundle marchCoarseBundle(real3 c, float R, float offset, vec3 light, int maxEvaluations) {
+    uint me = gl_LocalInvocationIndex;
+    BundleAxis a = bundleAxis(c, R, offset, light, 1.0);
+    if (me == 0u) {
+        sBase = a.sBegin;
+        sGrowth = uShadowAlpha;
+        sCovered = sReach = 0.0;
+        sBundled = false;
+        sDone = !(a.sBegin < a.sEnd);
+        sBundle = NO_BUNDLE;
+    }
+    memoryBarrierShared();
+    barrier();
+    for (int round = 0; round * COOPERATIVE_LANES < maxEvaluations; round++) {
+        if (sDone) break;            // the same value in every invocation: written before the barrier
+        float s = sBase * pow(1.0 + sGrowth, float(me));
+        sSampleS[me] = s;
+        sSampleD[me] = s < a.sEnd ? float(DE(c + real(s) * real3(a.axis))) : 0.0;
+        memoryBarrierShared();
+        barrier();
+        if (me == 0u) {
+            ShadowBundle b = sBundle;
+            float covered = sCovered, reach = sReach, growth = sGrowth;
+            bool bundled = sBundled, done = false;
+            float next = -1.0;       // where the next round starts
+            for (int j = 0; j < COOPERATIVE_LANES && !done && next < 0.0; j++) {
+                float sj = sSampleS[j], d = sSampleD[j], rho;
+                if (sj >= a.sEnd) {
+                    if (bundled) next = covered; else done = true;   // reaching the end needs a bundle
+                    break;
+                }
+                float h = bundleStep(a, sj, d, rho);
+                bool step = isBundleStep(h, d);
+                if (!bundled) {
+                    if (!step) {
+                        if (d < uShadowAlpha * sj) done = true;        // the axis meets a surface
+                        else growth = d / sj;                          // the axis' own DE ball
+                        continue;
+                    }
+                    bundled = true;
+                    covered = sj;
+                    b.start = sj / a.D;
+                    b.reach = d + rho + h;
+                } else if (sj > covered) {
+                    next = covered;                                    // a gap: closer points from its start
+                    growth *= 0.5;
+                    break;
+                } else if (!step) {
+                    done = true;                                       // a surface near the bundle
+                    break;
+                }
+                reach = max(reach, d + rho + h);
+                if (sj + h > covered) {
+                    b.steps += (sj + h - covered) * (1.0 - R / a.D) / reach;
+                    covered = sj + h;
+                }
+                b.ratio = min(b.ratio, d / sj);
+                growth = 0.95 * h / sj;                                // the next parts about as long
+                if (covered >= a.sEnd) done = true;
+            }
+            if (bundled) b.stop = covered >= a.sEnd ? 1.0 : covered / a.D;
+            if (next < 0.0) next = bundled ? covered : sSampleS[COOPERATIVE_LANES - 1] * (1.0 + growth);
+            sBundle = b;
+            sCovered = covered;
+            sReach = reach;
+            sBundled = bundled;
+            sBase = next;
+            sGrowth = max(growth, 1e-4);
+            sDone = done;
+        }
+        memoryBarrierShared();
+        barrier();
+    }
+    return sBundle;
 }
 
 // The hit point of a pixel, false where its ray missed or the pixel is outside the image.
@@ -92,7 +208,9 @@ shared real3 sCentre[SHADOW_BUNDLE_COARSE * SHADOW_BUNDLE_COARSE];
 shared float sRadius[SHADOW_BUNDLE_COARSE * SHADOW_BUNDLE_COARSE];
 shared float sTMax[SHADOW_BUNDLE_COARSE * SHADOW_BUNDLE_COARSE];
 shared int sCount[SHADOW_BUNDLE_COARSE * SHADOW_BUNDLE_COARSE];
-shared float sHandOver;
+#ifdef COUNT_DE_EVALUATIONS
+shared uint sOutsideEvaluations, sOutsideIterations;
+#endif
 
 void main() {
     ivec2 coarse = uTileOrigin + ivec2(gl_WorkGroupID.xy);
@@ -124,34 +242,48 @@ void main() {
     memoryBarrierShared();   // the writes above seen by the whole work group once past the barrier
     barrier();
     bool inside = all(lessThan(coarse, uTileEnd));
-    if (me == 0u) {
-        // the coarse tile's ball holds every fine tile's ball
-        real3 cc = real3(0.0);
-        int nn = 0;
-        float tt = 0.0, rr = 0.0;
-        for (int k = 0; k < SHADOW_BUNDLE_COARSE * SHADOW_BUNDLE_COARSE; k++) {
-            cc += real(sCount[k]) * sCentre[k];
-            nn += sCount[k];
-            tt = max(tt, sTMax[k]);
-        }
-        ShadowBundle b = NO_BUNDLE;
-        if (nn > 0) {
-            cc /= real(nn);
-            for (int k = 0; k < SHADOW_BUNDLE_COARSE * SHADOW_BUNDLE_COARSE; k++) {
-                if (sCount[k] > 0) rr = max(rr, float(length(sCentre[k] - cc)) + sRadius[k]);
-            }
-            b = marchBundle(cc, rr * 1.0001, 2.0 * uAlpha * tt * 1.0001, uLightPosition[0], 1.0,
-                            COARSE_STEP_FACTOR * uMaxSteps);
-        }
-        sHandOver = b.stop > b.start ? b.start : 1.0;
-        if (inside) shadowBundles[uBundleTiles.y + coarse.y * uCoarseBundlesPerRow + coarse.x] = b;
+    // the coarse tile's ball holds every fine tile's ball (every invocation computes it: the march
+    // below takes the whole work group)
+    real3 cc = real3(0.0);
+    int nn = 0;
+    float tt = 0.0, rr = 0.0;
+    for (int k = 0; k < SHADOW_BUNDLE_COARSE * SHADOW_BUNDLE_COARSE; k++) {
+        cc += real(sCount[k]) * sCentre[k];
+        nn += sCount[k];
+        tt = max(tt, sTMax[k]);
     }
-    memoryBarrierShared();
-    barrier();
+    ShadowBundle coarseBundle = NO_BUNDLE;
+    if (nn > 0) {                    // the same in every invocation of the work group
+        cc /= real(nn);
+        for (int k = 0; k < SHADOW_BUNDLE_COARSE * SHADOW_BUNDLE_COARSE; k++) {
+            if (sCount[k] > 0) rr = max(rr, float(length(sCentre[k] - cc)) + sRadius[k]);
+        }
+        coarseBundle = marchCoarseBundle(cc, rr * 1.0001, 2.0 * uAlpha * tt * 1.0001, uLightPosition[0],
+                                         COARSE_STEP_FACTOR * uMaxSteps);
+    }
+    float handOver = coarseBundle.stop > coarseBundle.start ? coarseBundle.start : 1.0;
+    if (me == 0u && inside) shadowBundles[uBundleTiles.y + coarse.y * uCoarseBundlesPerRow + coarse.x] = coarseBundle;
     ShadowBundle b = NO_BUNDLE;
-    if (n > 0) b = marchBundle(c, R, 2.0 * uAlpha * tMax * 1.0001, uLightPosition[0], sHandOver,
+    if (n > 0) b = marchBundle(c, R, 2.0 * uAlpha * tMax * 1.0001, uLightPosition[0], handOver,
                                FINE_STEP_FACTOR * uMaxSteps);
     bool tileInside = inside && all(lessThan(first, uImageSize));
     if (tileInside) shadowBundles[tile.y * uBundleTiles.x + tile.x] = b;
-    if (tileInside) countDEEvaluations(tile.y * uBundleTiles.x + tile.x);   // the coarse march counts in tile 0's slot
+#ifdef COUNT_DE_EVALUATIONS
+    // an invocation whose tile lies outside the image has no slot: its coarse samples count in
+    // invocation 0's (whose tile is inside wherever any is)
+    if (me == 0u) sOutsideEvaluations = sOutsideIterations = 0u;
+    memoryBarrierShared();
+    barrier();
+    if (!tileInside) {
+        atomicAdd(sOutsideEvaluations, gDEEvaluations);
+        atomicAdd(sOutsideIterations, gDEIterations);
+    }
+    memoryBarrierShared();
+    barrier();
+    if (me == 0u) {
+        gDEEvaluations += sOutsideEvaluations;
+        gDEIterations += sOutsideIterations;
+    }
+#endif
+    if (tileInside) countDEEvaluations(tile.y * uBundleTiles.x + tile.x);   // coarse and fine evaluations alike
 }
