@@ -1,0 +1,174 @@
+"""Issue 10's and 13's targets against one GPU call's results (bench/run_gpu_session3.sh): each
+target, what was measured, and how far from it. Usage: python bench/targets.py RESULTS_DIR > targets.md
+
+Reads table-960.json (both pass types, both DEs, the ceiling), shadow-rays-960.json,
+table-4k.json, shadow-rays-diff.md, front-float-960.json, front-double-960.json and the
+zoom-4k-*.json files; a missing file leaves its rows out. Times are GPU timer queries (medians);
+a row without a trusted GPU time is left out rather than compared on another clock."""
+
+from __future__ import annotations
+
+import json
+import re
+import sys
+from pathlib import Path
+
+SCENES = ("front", "broccolis", "cave", "back")
+
+
+def load(folder: Path, name: str) -> dict | None:
+    path = folder / name
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def gpu_ms(row: dict) -> float | None:
+    t = row.get("total_ms") or {}
+    return t.get("median") if t.get("n") else None
+
+
+def rows(result: dict | None, **match) -> list[dict]:
+    if result is None:
+        return []
+    return [r for r in result["configurations"] if all(r.get(k) == v for k, v in match.items())]
+
+
+def one(result: dict | None, **match) -> dict | None:
+    found = rows(result, **match)
+    return found[0] if found else None
+
+
+def method_of(row: dict) -> str:
+    return row["method"].split("/")[0]
+
+
+def fmt(x, spec=".2f") -> str:
+    return "-" if x is None else format(x, spec)
+
+
+def span(values: list[float], spec=".2f", suffix="") -> str:
+    values = [v for v in values if v is not None]
+    if not values:
+        return "-"
+    lo, hi = min(values), max(values)
+    return f"{lo:{spec}}{suffix}" if lo == hi else f"{lo:{spec}}-{hi:{spec}}{suffix}"
+
+
+def header(result: dict | None) -> str:
+    if result is None:
+        return ""
+    gpu = result.get("gpu")
+    return f"{gpu['renderer']} ({gpu['version']})" if isinstance(gpu, dict) else str(gpu)
+
+
+def issue10(folder: Path) -> list[str]:
+    t960, t4k, rays = load(folder, "table-960.json"), load(folder, "table-4k.json"), load(folder, "shadow-rays-960.json")
+    out = ["### Issue 10", "", "| target | measured | met? |", "|---|---|---|"]
+    # 4K with shadows, the default method (accel3, compute passes, trig-free DE, plain shadow rays)
+    for scene in SCENES:
+        r = one(t4k, scene=scene, method="accel3/plain") or one(t4k, scene=scene, method="accel3")
+        ms = gpu_ms(r) if r else None
+        if ms:
+            fps = 1000.0 / ms
+            out.append(f"| 3840 x 2160 with shadows >= 500 fps, {scene} | {fps:.0f} fps ({ms:.3f} ms) | "
+                       f"{'yes' if fps >= 500 else f'no: {500 / fps:.2f}x too slow'} |")
+    for scene in SCENES:
+        r = one(t4k, scene=scene, method="accel3/bundles")
+        if r and gpu_ms(r):
+            fps = 1000.0 / gpu_ms(r)
+            out.append(f"| ... with shadow bundles, {scene} | {fps:.0f} fps | {'yes' if fps >= 500 else 'no'} |")
+    # accel against classic at 960, per pass type, with and without shadows
+    for passes in ("compute", "fragment"):
+        for shadows, goal in ((False, 2.5), (True, 2.0)):
+            ratios, de_ratios = [], []
+            for scene in SCENES:
+                c = one(t960, scene=scene, shadows=shadows, passes=passes, de="auto", method=f"classic/{passes}/auto")
+                a = one(t960, scene=scene, shadows=shadows, passes=passes, de="auto", method=f"accel3/{passes}/auto")
+                if c and a and gpu_ms(c) and gpu_ms(a):
+                    ratios.append(gpu_ms(c) / gpu_ms(a))
+                if c and a:
+                    de_ratios.append(a["de_per_pixel"]["total"] / c["de_per_pixel"]["total"])
+            if ratios:
+                out.append(f"| 960 x 960 {passes}, shadows {'on' if shadows else 'off'}: accel3 >= {goal}x classic | "
+                           f"{span(ratios, '.2f', 'x')} ({len(ratios)} of {len(SCENES)} scenes) | {'yes' if min(ratios) >= goal else 'no'} |")
+            if de_ratios:
+                cap = 0.5 if shadows else 0.4
+                out.append(f"| 960 x 960 {passes}, shadows {'on' if shadows else 'off'}: DE/px accel3 <= {cap}x classic | "
+                           f"{span(de_ratios, '.2f', 'x')} | {'yes' if max(de_ratios) <= cap else 'no'} |")
+    # shadow rays accelerated: DE/px against classic with plain shadow rays
+    for kind in ("riding", "bundles"):
+        de_ratios, speed = [], []
+        for scene in SCENES:
+            c = one(rays, scene=scene, method="classic/plain")
+            a = one(rays, scene=scene, method=f"accel3/{kind}")
+            p = one(rays, scene=scene, method="accel3/plain")
+            if c and a:
+                de_ratios.append(a["de_per_pixel"]["total"] / c["de_per_pixel"]["total"])
+            if p and a and gpu_ms(p) and gpu_ms(a):
+                speed.append(gpu_ms(p) / gpu_ms(a))
+        if de_ratios:
+            out.append(f"| 960 x 960 shadows on, {'bundled' if kind == 'bundles' else kind} shadow rays: DE/px accel3 <= 0.5x classic | {span(de_ratios, '.2f', 'x')}"
+                       f" (frame {span(speed, '.2f', 'x')} as fast as plain shadow rays) | "
+                       f"{'yes' if max(de_ratios) <= 0.5 else 'no'} |")
+    # the ceiling
+    for passes in ("compute", "fragment"):
+        fr = [r["ceiling_fraction"]["ceiling"] for r in rows(t960, passes=passes, de="auto")
+              if (r.get("ceiling_fraction") or {}).get("ceiling") is not None]
+        if fr:
+            out.append(f"| iterations/s inside a frame >= 50 % of the ceiling, {passes} passes | "
+                       f"{span([100 * f for f in fr], '.0f', ' %')} | {'yes' if min(fr) >= 0.5 else 'no'} |")
+    # the image against the thesis' path (classic, fragment passes, trig DE)
+    for method in ("classic", "accel3"):
+        errs = [r["error_vs_thesis_path"] for r in rows(t960, method=f"{method}/compute/auto")
+                if r.get("error_vs_thesis_path")]
+        if errs:
+            mask = max(e["hit_mask_disagreement_pct"] for e in errs)
+            flips = [e["flip"] for e in errs if e.get("flip") is not None]
+            out.append(f"| {method}, compute, trig-free against the thesis' path: masks agree >= 99.9 %, FLIP <= 0.005 | "
+                       f"masks differ on <= {mask:.3f} %, FLIP {span(flips, '.4f')} | "
+                       f"{'yes' if mask <= 0.1 and flips and max(flips) <= 0.005 else 'no'} |")
+    diff = folder / "shadow-rays-diff.md"
+    if diff.exists():
+        for kind in ("riding", "bundles"):
+            pct = [float(m.group(1)) for m in re.finditer(rf", {kind}: .*\(([0-9.]+) % changed\)", diff.read_text())]
+            if pct:
+                out.append(f"| {'bundled' if kind == 'bundles' else kind} shadow rays change <= 0.1 % of lit pixels | {span(pct, '.3f', ' %')} | "
+                           f"{'yes' if max(pct) <= 0.1 else 'no'} |")
+    return out
+
+
+def issue13(folder: Path) -> list[str]:
+    out = ["", "### Issue 13", "", "| target | measured | met? |", "|---|---|---|"]
+    f, d = load(folder, "front-float-960.json"), load(folder, "front-double-960.json")
+    for method in ("classic", "accel3"):
+        a, b = one(f, method=method), one(d, method=method)
+        if a and b and gpu_ms(a) and gpu_ms(b):
+            x = gpu_ms(b) / gpu_ms(a)
+            out.append(f"| front, 960 x 960 with shadows, {method}: double <= 4x float | {x:.2f}x "
+                       f"({gpu_ms(a):.3f} -> {gpu_ms(b):.3f} ms) | {'yes' if x <= 4 else 'no'} |")
+    for name, label in (("zoom-4k-noshadows.json", "no shadows"), ("zoom-4k-shadows.json", "shadows")):
+        for r in rows(load(folder, name)):
+            ms = gpu_ms(r)
+            if ms:
+                fps = 1000.0 / ms
+                out.append(f"| {r['scene']} ({r['precision']}), 3840 x 2160, {label}, {r['method']}: >= 60 fps | "
+                           f"{fps:.1f} fps ({ms:.1f} ms; DE/px {r['de_per_pixel']['total']:.1f}) | "
+                           f"{'yes' if fps >= 60 else f'no: {60 / fps:.1f}x too slow'} |")
+    return out
+
+
+def main() -> int:
+    if len(sys.argv) != 2:
+        sys.stderr.write("usage: python bench/targets.py RESULTS_DIR\n")
+        return 2
+    folder = Path(sys.argv[1])
+    if not folder.is_dir():
+        sys.stderr.write(f"bench/targets.py: no folder {folder}\n")
+        return 2
+    first = next((load(folder, n) for n in ("table-960.json", "table-4k.json") if (folder / n).exists()), None)
+    print(f"Targets on {header(first) or 'an unknown GPU'} (`bench/targets.py`, GPU timer queries, medians):\n")
+    print("\n".join(issue10(folder) + issue13(folder)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
