@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # One call's GPU measurements for the README's bench table, in priority order, each under its own
-# time cap (about 470 s in all):
+# time cap (about 500 s in all):
 #   1. 960 x 960: classic and accel3 x fragment and compute passes x trig-free and trig DE, shadows
 #      on and off, with the ceiling probe (the table of issue 10's targets);
 #   2. 960 x 960, compute, shadows on: plain, riding and bundled shadow rays x classic, accel3, accel5;
 #   3. 3840 x 2160 with shadows: classic, accel3, accel5 x plain and bundled shadow rays;
 #   4. where riding and bundled shadow rays change the image (darker / lighter pixels), 960 x 960;
 #   5. double against float at the front view, 960 x 960 with shadows;
-#   6. 3840 x 2160 deep zooms in double: shadows off, and on with plain and bundled shadow rays.
+#   6. 3840 x 2160 deep zooms in double: shadows off, and on with plain and bundled shadow rays;
+#   7. the same at 960 x 960, shadows on.
 # Usage: bench/run_gpu_session3.sh WORK_DIR PACK.tgz. SMALL=1 runs the same steps at tiny sizes
 # (a check of the script itself on llvmpipe).
 set -uo pipefail
@@ -32,4 +33,6 @@ cap 40 $b --width $w4 --height $h4 --scenes zoom-6,zoom-9,zoom-12 --methods acce
   --no-flip --no-ceiling --out "$out/zoom-4k-noshadows.json" > "$out/zoom-4k-noshadows.md" 2>> "$log"
 cap 60 $b --width $w4 --height $h4 --scenes zoom-6,zoom-9,zoom-12 --methods accel3 --passes compute --shadows on \
   --shadow-rays plain,bundles --no-flip --no-ceiling --out "$out/zoom-4k-shadows.json" > "$out/zoom-4k-shadows.md" 2>> "$log"
+cap 30 $b --width $m --height $m --scenes zoom-9,zoom-12 --methods accel3 --passes compute --shadows on \
+  --shadow-rays plain,bundles --no-flip --no-ceiling --out "$out/zoom-960-shadows.json" > "$out/zoom-960-shadows.md" 2>> "$log"
 echo done >> "$log"; pack_results
