@@ -152,7 +152,8 @@ class Status:
             parts.append(" ".join(f"{k} {v:.2f}" for k, v in self._timings.items()) + " ms")
         parts.append(f"{self.method} {self.params.block}x{self.params.block}" if self.method == "accel"
                      else "classic")
-        parts.append(f"shadows {'on' if self.shadows else 'off'}")
+        parts.append(f"shadows {'on' if self.shadows else 'off'}"
+                     + (" (bundles)" if self.shadows and self.renderer.shadow_bundles else ""))
         parts.append(f"look {look_name(self.look)}")
         if self.refiner.target > 1:
             parts.append(f"samples {max(self.refiner.count, 1)}/{self.refiner.target}")
