@@ -1,14 +1,14 @@
 #!/usr/bin/env bash
 # One call's GPU measurements for the README's bench table, in priority order, each under its own
-# time cap (about 500 s in all):
+# time cap (about 400 s in all; packed after every step, so a call cut short keeps what finished):
 #   1. 960 x 960: classic and accel3 x fragment and compute passes x trig-free and trig DE, shadows
 #      on and off, with the ceiling probe (the table of issue 10's targets);
-#   2. 960 x 960, compute, shadows on: plain, riding and bundled shadow rays x classic, accel3, accel5;
-#   3. 3840 x 2160 with shadows: classic, accel3, accel5 x plain and bundled shadow rays;
-#   4. where riding and bundled shadow rays change the image (darker / lighter pixels), 960 x 960;
-#   5. double against float at the front view, 960 x 960 with shadows;
-#   6. 3840 x 2160 deep zooms in double: shadows off, and on with plain and bundled shadow rays;
-#   7. the same at 960 x 960, shadows on.
+#   2. 3840 x 2160 with shadows: classic and accel3 x plain and bundled shadow rays;
+#   3. 3840 x 2160 deep zooms in double with shadows, plain and bundled shadow rays;
+#   4. double against float at the front view, 960 x 960 with shadows;
+#   5. 960 x 960, compute, shadows on: plain, riding and bundled shadow rays, classic and accel3;
+#   6. where riding and bundled shadow rays change the image (darker / lighter pixels), 960 x 960;
+#   7. the deep zooms at 3840 x 2160 without shadows, and at 960 x 960 with.
 # Usage: bench/run_gpu_session3.sh WORK_DIR PACK.tgz. SMALL=1 runs the same steps at tiny sizes
 # (a check of the script itself on llvmpipe).
 set -uo pipefail
@@ -18,21 +18,22 @@ source "$(dirname "$0")/gpu_steps.sh"
 if [ "${SMALL:-0}" = 1 ]; then m=24; w4=32; h4=18; f=2; else m=960; w4=3840; h4=2160; f=10; fi
 b="python3 -m app bench --frames $f --no-skips"
 scenes=front,broccolis,cave,back
-cap 170 $b --width $m --height $m --scenes $scenes --methods classic,accel3 --passes fragment,compute --de auto,trig \
+zooms=zoom-6,zoom-9,zoom-12
+cap 150 $b --width $m --height $m --scenes $scenes --methods classic,accel3 --passes fragment,compute --de auto,trig \
   --out "$out/table-960.json" > "$out/table-960.md" 2>> "$log"
-cap 60 $b --width $m --height $m --scenes $scenes --methods classic,accel3,accel5 --passes compute --shadows on \
-  --shadow-rays plain,riding,bundles --no-flip --no-ceiling --out "$out/shadow-rays-960.json" > "$out/shadow-rays-960.md" 2>> "$log"
-cap 60 $b --width $w4 --height $h4 --scenes $scenes --methods classic,accel3,accel5 --passes compute --shadows on \
+cap 45 $b --width $w4 --height $h4 --scenes $scenes --methods classic,accel3 --passes compute --shadows on \
   --shadow-rays plain,bundles --no-flip --no-ceiling --out "$out/table-4k.json" > "$out/table-4k.md" 2>> "$log"
-cap 40 python3 bench/bundles_diff.py $m > "$out/shadow-rays-diff.md" 2>> "$log"
+cap 45 $b --width $w4 --height $h4 --scenes $zooms --methods accel3 --passes compute --shadows on \
+  --shadow-rays plain,bundles --no-flip --no-ceiling --out "$out/zoom-4k-shadows.json" > "$out/zoom-4k-shadows.md" 2>> "$log"
 for p in float double; do
-  cap 20 $b --width $m --height $m --scenes front --methods classic,accel3 --passes compute --shadows on --precision $p \
+  cap 15 $b --width $m --height $m --scenes front --methods classic,accel3 --passes compute --shadows on --precision $p \
     --no-flip --no-ceiling --out "$out/front-$p-960.json" > "$out/front-$p-960.md" 2>> "$log"
 done
-cap 40 $b --width $w4 --height $h4 --scenes zoom-6,zoom-9,zoom-12 --methods accel3 --passes compute --shadows off \
+cap 45 $b --width $m --height $m --scenes $scenes --methods classic,accel3 --passes compute --shadows on \
+  --shadow-rays plain,riding,bundles --no-flip --no-ceiling --out "$out/shadow-rays-960.json" > "$out/shadow-rays-960.md" 2>> "$log"
+cap 30 python3 bench/bundles_diff.py $m > "$out/shadow-rays-diff.md" 2>> "$log"
+cap 30 $b --width $w4 --height $h4 --scenes $zooms --methods accel3 --passes compute --shadows off \
   --no-flip --no-ceiling --out "$out/zoom-4k-noshadows.json" > "$out/zoom-4k-noshadows.md" 2>> "$log"
-cap 60 $b --width $w4 --height $h4 --scenes zoom-6,zoom-9,zoom-12 --methods accel3 --passes compute --shadows on \
-  --shadow-rays plain,bundles --no-flip --no-ceiling --out "$out/zoom-4k-shadows.json" > "$out/zoom-4k-shadows.md" 2>> "$log"
-cap 30 $b --width $m --height $m --scenes zoom-9,zoom-12 --methods accel3 --passes compute --shadows on \
+cap 20 $b --width $m --height $m --scenes zoom-9,zoom-12 --methods accel3 --passes compute --shadows on \
   --shadow-rays plain,bundles --no-flip --no-ceiling --out "$out/zoom-960-shadows.json" > "$out/zoom-960-shadows.md" 2>> "$log"
 echo done >> "$log"; pack_results
