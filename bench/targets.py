@@ -145,12 +145,13 @@ def issue13(folder: Path) -> list[str]:
             x = gpu_ms(b) / gpu_ms(a)
             out.append(f"| front, 960 x 960 with shadows, {method}: double <= 4x float | {x:.2f}x "
                        f"({gpu_ms(a):.3f} -> {gpu_ms(b):.3f} ms) | {'yes' if x <= 4 else 'no'} |")
-    for name, label in (("zoom-4k-noshadows.json", "no shadows"), ("zoom-4k-shadows.json", "shadows")):
+    for name, label in (("zoom-4k-noshadows.json", "3840 x 2160, no shadows"), ("zoom-4k-shadows.json", "3840 x 2160, shadows"),
+                        ("zoom-960-shadows.json", "960 x 960, shadows")):
         for r in rows(load(folder, name)):
             ms = gpu_ms(r)
             if ms:
                 fps = 1000.0 / ms
-                out.append(f"| {r['scene']} ({r['precision']}), 3840 x 2160, {label}, {r['method']}: >= 60 fps | "
+                out.append(f"| {r['scene']} ({r['precision']}), {label}, {r['method']}: >= 60 fps | "
                            f"{fps:.1f} fps ({ms:.1f} ms; DE/px {r['de_per_pixel']['total']:.1f}) | "
                            f"{'yes' if fps >= 60 else f'no: {60 / fps:.1f}x too slow'} |")
     return out
