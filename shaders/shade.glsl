@@ -4,6 +4,7 @@
 // colours are float.
 
 #include "shadow_hint.glsl"
+#include "shadow_march.glsl"
 
 uniform vec3  uLightPosition[3];   // world positions; light 0 casts the shadow
 uniform vec3  uLightColor[3];
@@ -47,7 +48,7 @@ float shadowCalc(real3 p, vec3 normal, float hitThreshold, ShadowHint hint) {
         vec2 skip = k == 0 ? skips.xy : skips.zw;
         if (!(skip.y > skip.x)) continue;                 // no bundle
         if (t < skip.x) {
-            if (march(origin, dir, min(skip.x, tEnd), uShadowAlpha, uMaxSteps, t, steps, d)) return 0.0;
+            if (marchShadow(origin, dir, min(skip.x, tEnd), uShadowAlpha, uMaxSteps, t, steps, d)) return 0.0;
             if (steps >= uMaxSteps || t < skip.x) return 1.0;   // out of steps, or past tEnd: a miss
         }
         // inside the bundle's part: jump over it, counting the steps the march would take there
@@ -56,7 +57,7 @@ float shadowCalc(real3 p, vec3 normal, float hitThreshold, ShadowHint hint) {
         t = max(t, rayReal(skip.y));
         if (t > tEnd) return 1.0;
     }
-    return march(origin, dir, tEnd, uShadowAlpha, uMaxSteps, t, steps, d) ? 0.0 : 1.0;
+    return marchShadow(origin, dir, tEnd, uShadowAlpha, uMaxSteps, t, steps, d) ? 0.0 : 1.0;
 #endif
 }
 

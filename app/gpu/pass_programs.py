@@ -55,6 +55,8 @@ class PassPrograms:
                  "SHADOW_BLOCK_SIZE": SHADOW_BLOCK if shadow_accel else None, "SHADOW_BUNDLES": bundles,
                  "SHADOW_BUNDLE_SIZE": BUNDLE_TILE if bundles else None,
                  "SHADOW_BUNDLE_COARSE": BUNDLE_COARSE if bundles else None,
+                 "SHADOW_OMEGA": (f"{self.shadow_omega:.4f}" if scene.shadows and self.shadow_omega
+                                  and self.precision == "float" else None),
                  **look_defines(look_of(scene), scene.shadows)}   # app/model/look.py: trap colour, soft shadow, sRGB
         if self.passes == "compute":
             group = {"WORK_GROUP_X": PIXEL_WORK_GROUP[0], "WORK_GROUP_Y": PIXEL_WORK_GROUP[1]}

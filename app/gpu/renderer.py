@@ -53,14 +53,16 @@ class Renderer(PassPrograms):
                  tile: tuple[int, int] = DEFAULT_TILE, extra_defines: dict | None = None,
                  passes: str = "compute", de: str = "auto", fixed_iterations: bool = True,
                  accelerate_shadows: bool = False, relaxation: str = "none", precision: str = "float",
-                 shadow_bundles: bool = False):
+                 shadow_bundles: bool = False, shadow_omega: float | None = None):
         """extra_defines go into every program (e.g. DISABLE_BOUNDING_SKIP for a benchmark);
         passes is one of PASS_TYPES, de one of DE_KINDS; accelerate_shadows adds the shadow
         riding pass (shaders/shadow_accel.comp) where a scene has shadows; relaxation is one of
         march_relaxation.RELAXATIONS (the march's step rule, compiled into every program; float
         only); precision "float" or "double" (app/gpu/precision_choice.py; an attribute, may change
         between renders); shadow_bundles adds the shadow-bundle pass (shaders/shadow_bundle.comp,
-        docs/shadow-bundles.md) where a scene has shadows."""
+        docs/shadow-bundles.md) where a scene has shadows; shadow_omega over-relaxes the hard shadow
+        rays' steps by that factor (shaders/shadow_march.glsl, docs/shadow-relaxation.md; float
+        builds; None: plain steps)."""
         if passes not in PASS_TYPES:
             raise ValueError(f"passes must be one of {PASS_TYPES}, got {passes!r}")
         if de not in DE_KINDS:
@@ -73,6 +75,9 @@ class Renderer(PassPrograms):
         self.passes, self.de_kind, self.fixed_iterations = passes, de, fixed_iterations
         self.accelerate_shadows = accelerate_shadows
         self.shadow_bundles = shadow_bundles
+        if shadow_omega is not None and not 1.0 <= shadow_omega < 2.0:
+            raise ValueError(f"shadow_omega must be in [1, 2), got {shadow_omega!r}")
+        self.shadow_omega = shadow_omega
         self.relaxation = check_relaxation(relaxation)
         self.precision = precision
         self._shadow_riding = self._bundles = None
@@ -121,7 +126,8 @@ class Renderer(PassPrograms):
         twin = Renderer(self.ctx, width, height, shader_dir=self.shader_dir, count_de_evaluations=self.count_de,
                         tile=self.tile, extra_defines=self.extra_defines, passes=self.passes, de=self.de_kind,
                         fixed_iterations=self.fixed_iterations, accelerate_shadows=self.accelerate_shadows,
-                        relaxation=self.relaxation, precision=self.precision, shadow_bundles=self.shadow_bundles)
+                        relaxation=self.relaxation, precision=self.precision, shadow_bundles=self.shadow_bundles,
+                        shadow_omega=self.shadow_omega)
         twin._programs, twin._owns_programs = self._programs, False
         return twin
 

@@ -74,7 +74,7 @@ def add_arguments(parser) -> None:
                              "over-relaxation with fallback; ban: automatic step relaxation; default none)")
     parser.add_argument("--shadow-rays", default="plain",
                         help="shadow-ray accelerations to run side by side (plain; riding: riding on a ray "
-                             "from the light; bundles: shadow bundles; default plain)")
+                             "from the light; bundles: shadow bundles; relaxed: over-relaxed steps; default plain)")
     parser.add_argument("--no-ceiling", dest="ceiling", action="store_false",
                         help="table mode: skip the DE-throughput probe (the ceiling the frames are compared with)")
     parser.add_argument("--no-skips", dest="skips", action="store_false", help="table mode: omit the skip timings")

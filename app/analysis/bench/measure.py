@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from app.analysis import metrics
+from app.analysis.bench.methods import SHADOW_OMEGA
 from app.gpu.frame_timing import time_frames
 from app.model.params import Scene
 from app.progress import Steps
@@ -66,7 +67,8 @@ class Bench:
                                                   extra_defines={define: True} if define else {},
                                                   passes=build[0], de=build[1], relaxation=build[2],
                                                   accelerate_shadows=build[3] == "riding",
-                                                  shadow_bundles=build[3] == "bundles")
+                                                  shadow_bundles=build[3] == "bundles",
+                                                  shadow_omega=SHADOW_OMEGA if build[3] == "relaxed" else None)
         return self._renderers[key]
 
     def release(self):

@@ -26,7 +26,7 @@ class Method:
     `riding_factor` (labels like accel3@0.75) overrides the parameter for accel variants; `passes`
     and `de` pick the renderer's build (renderer.PASS_TYPES, renderer.DE_KINDS), `relaxation` the
     march's step rule (march_relaxation.RELAXATIONS), `shadow_rays` how shadow rays are accelerated
-    (SHADOW_RAYS: plain, riding from the light, bundles)."""
+    (SHADOW_RAYS: plain, riding from the light, bundles, over-relaxed)."""
     label: str
     method: str
     block: int
@@ -42,8 +42,10 @@ class Method:
 
 
 #: how shadow rays are accelerated: not at all, riding on a ray from the light (Renderer's
-#: accelerate_shadows, docs/shadow-riding.md), or in bundles (shadow_bundles, docs/shadow-bundles.md)
-SHADOW_RAYS = ("plain", "riding", "bundles")
+#: accelerate_shadows, docs/shadow-riding.md), in bundles (shadow_bundles, docs/shadow-bundles.md),
+#: or with over-relaxed steps (shadow_omega = SHADOW_OMEGA, docs/shadow-relaxation.md)
+SHADOW_RAYS = ("plain", "riding", "bundles", "relaxed")
+SHADOW_OMEGA = 1.5
 
 
 def with_builds(methods: list[Method], passes: list[str], des: list[str],
