@@ -234,12 +234,14 @@ def test_shadow_rays_pick_the_renderers_shadow_passes(tmp_path):
     out = tmp_path / "sr.json"
     assert main(["bench", "--scenes", "front", "--width", "16", "--height", "16", "--frames", "1",
                  "--methods", "classic,accel3", "--shadows", "on", "--passes", "compute",
-                 "--shadow-rays", "plain,riding,bundles", "--no-skips", "--no-flip", "--no-ceiling",
+                 "--shadow-rays", "plain,riding,bundles,relaxed", "--no-skips", "--no-flip", "--no-ceiling",
                  "--out", str(out)]) == 0
     rows = {r["method"]: r for r in json.loads(out.read_text())["configurations"]}
-    assert set(rows) == {f"{m}/{sr}" for m in ("classic", "accel3") for sr in ("plain", "riding", "bundles")}
+    assert set(rows) == {f"{m}/{sr}" for m in ("classic", "accel3") for sr in ("plain", "riding", "bundles", "relaxed")}
+    for m in ("classic", "accel3"):   # over-relaxed shadow rays: fewer evaluations in pass 3
+        assert rows[f"{m}/relaxed"]["de_per_pixel"]["pass3"] < rows[f"{m}/plain"]["de_per_pixel"]["pass3"]
     for label, r in rows.items():
-        shadow_pass = {"plain": set(), "riding": {"shadow"}, "bundles": {"bundle"}}[r["shadow_rays"]]
+        shadow_pass = {"plain": set(), "riding": {"shadow"}, "bundles": {"bundle"}, "relaxed": set()}[r["shadow_rays"]]
         assert {"shadow", "bundle"} & set(r["de_per_pixel"]) == shadow_pass, label
         assert r["finite"] and r["counting_build_identical"]
         assert (r["speedup_vs_classic_pct"] == 0.0) == label.startswith("classic"), label
