@@ -67,7 +67,7 @@ bool marchRelaxed(vec3 origin, vec3 dir, float tEnd, float alpha, int maxSteps,
 #endif
     float z = relaxedStep(r, relax);
     while (steps < maxSteps) {
-        if (t + r > tEnd) return false;      // even the plain step leaves the hit region: a miss
+        if (t + r > tEnd) { t += r; return false; }   // even the plain step leaves: a miss, t past tEnd as in march()
         float T = t + z;
         float R = DE(origin + T * dir);
         steps++;

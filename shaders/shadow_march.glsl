@@ -1,4 +1,5 @@
-// Over-relaxed march for shadow rays (SHADOW_OMEGA): march()'s contract, steps of omega x DE while
+// Over-relaxed march for shadow rays (SHADOW_OMEGA): march()'s contract (a ray that leaves at tEnd
+// returns with t past it, which shade.glsl's bundle jumps rely on), steps of omega x DE while
 // consecutive balls overlap (Keinert et al. 2014); at a gap the evaluation is dropped and a plain
 // step taken from the last accepted point, after which omega is tried again.
 // Requires: march.glsl. Float builds only.
@@ -13,7 +14,7 @@ bool marchShadow(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps,
     if (r < alpha * t) { d = r; return true; }
     float z = SHADOW_OMEGA * r;
     while (steps < maxSteps) {
-        if (t + r > tEnd) return false;
+        if (t + r > tEnd) { t += r; return false; }   // as march(): t past tEnd on the way out
         float T = t + z;
         float R = DE(origin + T * dir);
         steps++;

@@ -94,3 +94,15 @@ def test_relaxed_shadow_rays_are_as_accurate_as_plain_ones(gl_context, name):
 def test_relaxation_is_checked(gl_context):
     with pytest.raises(ValueError):
         Renderer(gl_context, 8, 8, shadow_omega=2.5)
+
+
+@pytest.mark.parametrize("relaxed", [{"shadow_omega": OMEGA}, {"relaxation": "keinert"}])
+def test_bundles_on_relaxed_shadow_rays_light_nothing(gl_context, relaxed):
+    """A relaxed march that leaves its interval returns past it, as the plain march does, so the
+    ray goes on to the bundle's jump; returning short of it left the ray lit (cave: 53 pixels at
+    160 x 160 with keinert steps, 4.8 % of the hit pixels changed with shadow_omega)."""
+    s = thesis_scene("cave", 96)
+    alone = frame(gl_context, s, **relaxed)
+    bundled = frame(gl_context, s, shadow_bundles=True, **relaxed)
+    lum = lambda f: f.color[..., :3].sum(axis=-1)[alone.hit]
+    assert (lum(bundled) > lum(alone) + 1e-4).mean() <= 0.0005
