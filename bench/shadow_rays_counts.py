@@ -1,6 +1,6 @@
 """Issue 10's DE-evaluation targets by count, which needs no GPU clock: DE evaluations per pixel
 (all passes) of the four scenes at 960 x 960 for classic with plain shadow rays and accel3 with
-each shadow-ray acceleration, shadows on and off, as a ratio to classic (targets: <= 0.4x without
+each shadow-ray acceleration (and relaxed rays with bundles), shadows on and off, as a ratio to classic (targets: <= 0.4x without
 shadows, <= 0.5x with shadows accelerated).
 
 Usage: python bench/shadow_rays_counts.py OUT.json [SIZE] > OUT.md
@@ -17,7 +17,9 @@ from app.gpu.context import describe, headless_context  # noqa: E402
 from app.gpu.renderer import Renderer  # noqa: E402
 from app.model.params import load_scene  # noqa: E402
 
-BUILDS = {"plain": {}, "relaxed": {"shadow_omega": SHADOW_OMEGA}, "bundles": {"shadow_bundles": True}}
+BUILDS = {"plain": {}, "relaxed": {"shadow_omega": SHADOW_OMEGA}, "bundles": {"shadow_bundles": True},
+          "both": {"shadow_omega": SHADOW_OMEGA, "shadow_bundles": True}}
+ACCELERATED = ("accel3", "accel3 relaxed", "accel3 bundles", "accel3 both")
 
 
 def main() -> int:
@@ -27,15 +29,17 @@ def main() -> int:
     renderers = {k: Renderer(ctx, size, size, count_de_evaluations=True, **kw) for k, kw in BUILDS.items()}
     classic, accel3 = parse_methods("classic,accel3")
     print(f"DE evaluations per pixel, {size} x {size}, {describe(ctx)}\n")
-    print("| scene | shadows | classic | accel3 | accel3 / classic | accel3 relaxed | ratio | accel3 bundles | ratio |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| scene | shadows | classic | accel3 | accel3 / classic | accel3 relaxed | ratio | accel3 bundles | ratio "
+          "| accel3 relaxed + bundles | ratio |")
+    print("|---" * 11 + "|")
     out = {}
     for name in ("front", "broccolis", "cave", "back"):
         scene = load_scene(name)
         for shadows in (False, True):
             row = {}
             for label, method, build in (("classic", classic, "plain"), ("accel3", accel3, "plain"),
-                                         ("accel3 relaxed", accel3, "relaxed"), ("accel3 bundles", accel3, "bundles")):
+                                         ("accel3 relaxed", accel3, "relaxed"), ("accel3 bundles", accel3, "bundles"),
+                                         ("accel3 both", accel3, "both")):
                 if not shadows and build != "plain":
                     continue
                 r = renderers[build]
@@ -44,7 +48,7 @@ def main() -> int:
             out[f"{name} shadows {'on' if shadows else 'off'}"] = row
             c = row["classic"]
             cells = [f"{row[k]:.2f} | {row[k] / c:.2f}x" if k in row else "- | -"
-                     for k in ("accel3", "accel3 relaxed", "accel3 bundles")]
+                     for k in ACCELERATED]
             print(f"| {name} | {'on' if shadows else 'off'} | {c:.2f} | " + " | ".join(cells) + " |", flush=True)
     write_json(out, out_path)
     return 0
