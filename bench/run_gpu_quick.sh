@@ -22,5 +22,5 @@ for p in float double; do
     --no-flip --no-ceiling --out "$out/front-$p-960.json" > "$out/front-$p-960.md" 2>> "$log"
 done
 cap 40 $b --scenes $scenes --methods classic,accel3 --passes compute --shadows on \
-  --shadow-rays plain,riding,bundles --no-flip --no-ceiling --out "$out/shadow-rays-960.json" > "$out/shadow-rays-960.md" 2>> "$log"
+  --shadow-rays plain,riding,bundles,relaxed --no-flip --no-ceiling --out "$out/shadow-rays-960.json" > "$out/shadow-rays-960.md" 2>> "$log"
 echo done >> "$log"; pack_results

@@ -3,10 +3,10 @@
 # time cap (about 400 s in all; packed after every step, so a call cut short keeps what finished):
 #   1. 960 x 960: classic and accel3 x fragment and compute passes x trig-free and trig DE, shadows
 #      on and off, with the ceiling probe (the table of issue 10's targets);
-#   2. 3840 x 2160 with shadows: classic and accel3 x plain and bundled shadow rays;
+#   2. 3840 x 2160 with shadows: classic and accel3 x plain, bundled and over-relaxed shadow rays;
 #   3. 3840 x 2160 deep zooms in double with shadows, plain and bundled shadow rays;
 #   4. double against float at the front view, 960 x 960 with shadows;
-#   5. 960 x 960, compute, shadows on: plain, riding and bundled shadow rays, classic and accel3;
+#   5. 960 x 960, compute, shadows on: plain, riding, bundled and over-relaxed shadow rays, classic and accel3;
 #   6. where riding and bundled shadow rays change the image (darker / lighter pixels), 960 x 960;
 #   7. the deep zooms at 3840 x 2160 without shadows, and at 960 x 960 with.
 # Usage: bench/run_gpu_session3.sh WORK_DIR PACK.tgz. SMALL=1 runs the same steps at tiny sizes
@@ -22,7 +22,7 @@ zooms=zoom-6,zoom-9,zoom-12
 cap 150 $b --width $m --height $m --scenes $scenes --methods classic,accel3 --passes fragment,compute --de auto,trig \
   --out "$out/table-960.json" > "$out/table-960.md" 2>> "$log"
 cap 45 $b --width $w4 --height $h4 --scenes $scenes --methods classic,accel3 --passes compute --shadows on \
-  --shadow-rays plain,bundles --no-flip --no-ceiling --out "$out/table-4k.json" > "$out/table-4k.md" 2>> "$log"
+  --shadow-rays plain,bundles,relaxed --no-flip --no-ceiling --out "$out/table-4k.json" > "$out/table-4k.md" 2>> "$log"
 cap 45 $b --width $w4 --height $h4 --scenes $zooms --methods accel3 --passes compute --shadows on \
   --shadow-rays plain,bundles --no-flip --no-ceiling --out "$out/zoom-4k-shadows.json" > "$out/zoom-4k-shadows.md" 2>> "$log"
 for p in float double; do
@@ -30,7 +30,7 @@ for p in float double; do
     --no-flip --no-ceiling --out "$out/front-$p-960.json" > "$out/front-$p-960.md" 2>> "$log"
 done
 cap 45 $b --width $m --height $m --scenes $scenes --methods classic,accel3 --passes compute --shadows on \
-  --shadow-rays plain,riding,bundles --no-flip --no-ceiling --out "$out/shadow-rays-960.json" > "$out/shadow-rays-960.md" 2>> "$log"
+  --shadow-rays plain,riding,bundles,relaxed --no-flip --no-ceiling --out "$out/shadow-rays-960.json" > "$out/shadow-rays-960.md" 2>> "$log"
 cap 30 python3 bench/bundles_diff.py $m > "$out/shadow-rays-diff.md" 2>> "$log"
 cap 30 $b --width $w4 --height $h4 --scenes $zooms --methods accel3 --passes compute --shadows off \
   --no-flip --no-ceiling --out "$out/zoom-4k-noshadows.json" > "$out/zoom-4k-noshadows.md" 2>> "$log"

@@ -71,11 +71,12 @@ def issue10(folder: Path) -> list[str]:
             fps = 1000.0 / ms
             out.append(f"| 3840 x 2160 with shadows >= 500 fps, {scene} | {fps:.0f} fps ({ms:.3f} ms) | "
                        f"{'yes' if fps >= 500 else f'no: {500 / fps:.2f}x too slow'} |")
-    for scene in SCENES:
-        r = one(t4k, scene=scene, method="accel3/bundles")
-        if r and gpu_ms(r):
-            fps = 1000.0 / gpu_ms(r)
-            out.append(f"| ... with shadow bundles, {scene} | {fps:.0f} fps | {'yes' if fps >= 500 else 'no'} |")
+    for kind, words in (("bundles", "shadow bundles"), ("relaxed", "over-relaxed shadow rays")):
+        for scene in SCENES:
+            r = one(t4k, scene=scene, method=f"accel3/{kind}")
+            if r and gpu_ms(r):
+                fps = 1000.0 / gpu_ms(r)
+                out.append(f"| ... with {words}, {scene} | {fps:.0f} fps | {'yes' if fps >= 500 else 'no'} |")
     # accel against classic at 960, per pass type, with and without shadows
     for passes in ("compute", "fragment"):
         for shadows, goal in ((False, 2.5), (True, 2.0)):
@@ -95,7 +96,7 @@ def issue10(folder: Path) -> list[str]:
                 out.append(f"| 960 x 960 {passes}, shadows {'on' if shadows else 'off'}: DE/px accel3 <= {cap}x classic | "
                            f"{span(de_ratios, '.2f', 'x')} | {'yes' if max(de_ratios) <= cap else 'no'} |")
     # shadow rays accelerated: DE/px against classic with plain shadow rays
-    for kind in ("riding", "bundles"):
+    for kind in ("riding", "bundles", "relaxed"):
         de_ratios, speed = [], []
         for scene in SCENES:
             c = one(rays, scene=scene, method="classic/plain")
