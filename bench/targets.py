@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 SCENES = ("front", "broccolis", "cave", "back")
+WORDS = {"riding": "riding", "bundles": "bundled", "relaxed": "over-relaxed"}
 
 
 def load(folder: Path, name: str) -> dict | None:
@@ -107,7 +108,7 @@ def issue10(folder: Path) -> list[str]:
             if p and a and gpu_ms(p) and gpu_ms(a):
                 speed.append(gpu_ms(p) / gpu_ms(a))
         if de_ratios:
-            out.append(f"| 960 x 960 shadows on, {'bundled' if kind == 'bundles' else kind} shadow rays: DE/px accel3 <= 0.5x classic | {span(de_ratios, '.2f', 'x')}"
+            out.append(f"| 960 x 960 shadows on, {WORDS[kind]} shadow rays: DE/px accel3 <= 0.5x classic | {span(de_ratios, '.2f', 'x')}"
                        f" (frame {span(speed, '.2f', 'x')} as fast as plain shadow rays) | "
                        f"{'yes' if max(de_ratios) <= 0.5 else 'no'} |")
     # the ceiling
@@ -129,10 +130,10 @@ def issue10(folder: Path) -> list[str]:
                        f"{'yes' if mask <= 0.1 and flips and max(flips) <= 0.005 else 'no'} |")
     diff = folder / "shadow-rays-diff.md"
     if diff.exists():
-        for kind in ("riding", "bundles"):
+        for kind in ("riding", "bundles", "relaxed"):
             pct = [float(m.group(1)) for m in re.finditer(rf", {kind}: .*\(([0-9.]+) % changed\)", diff.read_text())]
             if pct:
-                out.append(f"| {'bundled' if kind == 'bundles' else kind} shadow rays change <= 0.1 % of lit pixels | {span(pct, '.3f', ' %')} | "
+                out.append(f"| {WORDS[kind]} shadow rays change <= 0.1 % of lit pixels | {span(pct, '.3f', ' %')} | "
                            f"{'yes' if max(pct) <= 0.1 else 'no'} |")
     return out
 
