@@ -1,6 +1,7 @@
 """Where accelerated shadow rays change the image (docs/shadow-bundles.md, docs/shadow-riding.md):
 per view, the hit pixels that are darker and lighter with shadow bundles, with shadow rays riding
-from the light, and with over-relaxed shadow rays (docs/shadow-relaxation.md), than with plain ones. Usage: python bench/bundles_diff.py [SIZE]"""
+from the light, and with over-relaxed shadow rays (docs/shadow-relaxation.md), than with plain ones,
+and the share of the plain image's lit pixels (light 0 not shadowed) that an acceleration darkens. Usage: python bench/bundles_diff.py [SIZE]"""
 
 from __future__ import annotations
 
@@ -33,12 +34,17 @@ def main() -> int:
             r.render(s)
             frames[kind] = r.read()
         plain = frames["plain"]
+        unshadowed = renderers["plain"]
+        unshadowed.render(dataclasses.replace(s, shadows=False))
+        off = unshadowed.read()
         lum = lambda f: f.color[..., :3].sum(axis=-1)[plain.hit]
+        lit = lum(plain) >= lum(off) - 1e-4      # light 0 reaches the pixel in the plain image
         for kind in ("bundles", "riding", "relaxed"):
-            darker = int((lum(frames[kind]) < lum(plain) - 1e-4).sum())
-            lighter = int((lum(frames[kind]) > lum(plain) + 1e-4).sum())
-            print(f"{name}, {kind}: {darker} hit pixels darker, {lighter} lighter, of {int(plain.hit.sum())} "
-                  f"({100.0 * (darker + lighter) / max(int(plain.hit.sum()), 1):.3f} % changed)", flush=True)
+            darker = lum(frames[kind]) < lum(plain) - 1e-4
+            lighter = lum(frames[kind]) > lum(plain) + 1e-4
+            print(f"{name}, {kind}: {int(darker.sum())} hit pixels darker, {int(lighter.sum())} lighter, of "
+                  f"{int(plain.hit.sum())}; {int(darker[lit].sum())} of {int(lit.sum())} lit pixels darker "
+                  f"({100.0 * darker[lit].mean():.3f} % of lit pixels changed)", flush=True)
     return 0
 
 

@@ -3,7 +3,8 @@
 # order: the 960 x 960 table (classic and accel3 x fragment and compute passes, trig-free DE, shadows
 # on and off, the ceiling), the 3840 x 2160 deep zooms with plain and bundled shadow rays, the
 # 3840 x 2160 benchmark views with shadows, double against float at the front view, and the
-# shadow-ray accelerations at 960 x 960. Same file names, so bench/targets.py reads either.
+# shadow-ray accelerations at 960 x 960. Same file names, so bench/targets.py reads either (the
+# 960 table has the trig-free DE only here, so no rows against the thesis' trig path).
 # Usage: bench/run_gpu_quick.sh WORK_DIR PACK.tgz
 set -uo pipefail
 out=${1:?usage: bench/run_gpu_quick.sh WORK_DIR PACK.tgz}

@@ -7,7 +7,7 @@
 #   3. 3840 x 2160 deep zooms in double with shadows, plain and bundled shadow rays;
 #   4. double against float at the front view, 960 x 960 with shadows;
 #   5. 960 x 960, compute, shadows on: plain, riding, bundled and over-relaxed shadow rays, classic and accel3;
-#   6. where riding and bundled shadow rays change the image (darker / lighter pixels), 960 x 960;
+#   6. where riding, bundled and over-relaxed shadow rays change the image (darker / lighter pixels), 960 x 960;
 #   7. the deep zooms at 3840 x 2160 without shadows, and at 960 x 960 with.
 # Usage: bench/run_gpu_session3.sh WORK_DIR PACK.tgz. SMALL=1 runs the same steps at tiny sizes
 # (a check of the script itself on llvmpipe).

@@ -1,9 +1,10 @@
 """Issue 10's and 13's targets against one GPU call's results (bench/run_gpu_session3.sh): each
 target, what was measured, and how far from it. Usage: python bench/targets.py RESULTS_DIR > targets.md
 
-Reads table-960.json (both pass types, both DEs, the ceiling), shadow-rays-960.json,
-table-4k.json, shadow-rays-diff.md, front-float-960.json, front-double-960.json and the
-zoom-4k-*.json files; a missing file leaves its rows out. Times are GPU timer queries (medians);
+Reads table-960.json (both pass types, one or both DEs, the ceiling), shadow-rays-960.json,
+table-4k.json, shadow-rays-diff.md, front-float-960.json, front-double-960.json, the zoom-4k-*.json
+files and zoom-960-shadows.json; a missing file or row leaves its lines out. Rows are found by their
+fields (method, passes, DE, shadow rays), whatever tags their labels carry. Times are GPU timer queries (medians);
 a row without a trusted GPU time is left out rather than compared on another clock."""
 
 from __future__ import annotations
@@ -42,6 +43,17 @@ def method_of(row: dict) -> str:
     return row["method"].split("/")[0]
 
 
+def find(result: dict | None, method: str, **match) -> dict | None:
+    """The row of `method` (its label before any /BUILD tags) whose fields equal `match`; a row
+    written before the shadow_rays field existed takes it from its label's tags, else plain."""
+    for r in (result or {}).get("configurations", []):
+        tagged = next((t for t in r["method"].split("/")[1:] if t in WORDS or t == "plain"), "plain")
+        fields = {"shadow_rays": tagged, **r}
+        if method_of(r) == method and all(fields.get(k) == v for k, v in match.items()):
+            return r
+    return None
+
+
 def fmt(x, spec=".2f") -> str:
     return "-" if x is None else format(x, spec)
 
@@ -66,7 +78,7 @@ def issue10(folder: Path) -> list[str]:
     out = ["### Issue 10", "", "| target | measured | met? |", "|---|---|---|"]
     # 4K with shadows, the default method (accel3, compute passes, trig-free DE, plain shadow rays)
     for scene in SCENES:
-        r = one(t4k, scene=scene, method="accel3/plain") or one(t4k, scene=scene, method="accel3")
+        r = find(t4k, "accel3", scene=scene, shadow_rays="plain")
         ms = gpu_ms(r) if r else None
         if ms:
             fps = 1000.0 / ms
@@ -74,7 +86,7 @@ def issue10(folder: Path) -> list[str]:
                        f"{'yes' if fps >= 500 else f'no: {500 / fps:.2f}x too slow'} |")
     for kind, words in (("bundles", "shadow bundles"), ("relaxed", "over-relaxed shadow rays")):
         for scene in SCENES:
-            r = one(t4k, scene=scene, method=f"accel3/{kind}")
+            r = find(t4k, "accel3", scene=scene, shadow_rays=kind)
             if r and gpu_ms(r):
                 fps = 1000.0 / gpu_ms(r)
                 out.append(f"| ... with {words}, {scene} | {fps:.0f} fps | {'yes' if fps >= 500 else 'no'} |")
@@ -83,8 +95,8 @@ def issue10(folder: Path) -> list[str]:
         for shadows, goal in ((False, 2.5), (True, 2.0)):
             ratios, de_ratios = [], []
             for scene in SCENES:
-                c = one(t960, scene=scene, shadows=shadows, passes=passes, de="auto", method=f"classic/{passes}/auto")
-                a = one(t960, scene=scene, shadows=shadows, passes=passes, de="auto", method=f"accel3/{passes}/auto")
+                c = find(t960, "classic", scene=scene, shadows=shadows, passes=passes, de="auto")
+                a = find(t960, "accel3", scene=scene, shadows=shadows, passes=passes, de="auto")
                 if c and a and gpu_ms(c) and gpu_ms(a):
                     ratios.append(gpu_ms(c) / gpu_ms(a))
                 if c and a:
@@ -100,9 +112,9 @@ def issue10(folder: Path) -> list[str]:
     for kind in ("riding", "bundles", "relaxed"):
         de_ratios, speed = [], []
         for scene in SCENES:
-            c = one(rays, scene=scene, method="classic/plain")
-            a = one(rays, scene=scene, method=f"accel3/{kind}")
-            p = one(rays, scene=scene, method="accel3/plain")
+            c = find(rays, "classic", scene=scene, shadow_rays="plain")
+            a = find(rays, "accel3", scene=scene, shadow_rays=kind)
+            p = find(rays, "accel3", scene=scene, shadow_rays="plain")
             if c and a:
                 de_ratios.append(a["de_per_pixel"]["total"] / c["de_per_pixel"]["total"])
             if p and a and gpu_ms(p) and gpu_ms(a):
@@ -120,8 +132,8 @@ def issue10(folder: Path) -> list[str]:
                        f"{span([100 * f for f in fr], '.0f', ' %')} | {'yes' if min(fr) >= 0.5 else 'no'} |")
     # the image against the thesis' path (classic, fragment passes, trig DE)
     for method in ("classic", "accel3"):
-        errs = [r["error_vs_thesis_path"] for r in rows(t960, method=f"{method}/compute/auto")
-                if r.get("error_vs_thesis_path")]
+        errs = [r["error_vs_thesis_path"] for r in rows(t960, passes="compute", de="auto")
+                if method_of(r) == method and r.get("error_vs_thesis_path")]
         if errs:
             mask = max(e["hit_mask_disagreement_pct"] for e in errs)
             flips = [e["flip"] for e in errs if e.get("flip") is not None]
@@ -131,9 +143,9 @@ def issue10(folder: Path) -> list[str]:
     diff = folder / "shadow-rays-diff.md"
     if diff.exists():
         for kind in ("riding", "bundles", "relaxed"):
-            pct = [float(m.group(1)) for m in re.finditer(rf", {kind}: .*\(([0-9.]+) % changed\)", diff.read_text())]
+            pct = [float(m.group(1)) for m in re.finditer(rf", {kind}: .*\(([0-9.]+) % of lit pixels changed\)", diff.read_text())]
             if pct:
-                out.append(f"| {WORDS[kind]} shadow rays change <= 0.1 % of lit pixels | {span(pct, '.3f', ' %')} | "
+                out.append(f"| {WORDS[kind]} shadow rays change <= 0.1 % of lit pixels (light 0's shadow) | {span(pct, '.3f', ' %')} | "
                            f"{'yes' if max(pct) <= 0.1 else 'no'} |")
     return out
 
@@ -142,7 +154,7 @@ def issue13(folder: Path) -> list[str]:
     out = ["", "### Issue 13", "", "| target | measured | met? |", "|---|---|---|"]
     f, d = load(folder, "front-float-960.json"), load(folder, "front-double-960.json")
     for method in ("classic", "accel3"):
-        a, b = one(f, method=method), one(d, method=method)
+        a, b = find(f, method), find(d, method)
         if a and b and gpu_ms(a) and gpu_ms(b):
             x = gpu_ms(b) / gpu_ms(a)
             out.append(f"| front, 960 x 960 with shadows, {method}: double <= 4x float | {x:.2f}x "

@@ -5,8 +5,8 @@
 // after the same number of iterations (no divergence); otherwise every invocation takes its own
 // point in the ball of radius 1.3 around the bulb (divergent iteration counts, as at a silhouette).
 // SATURATED: coherent points with |c| < 0.22, whose Mandelbulb orbits never escape for any power
-// p >= 2 (|z^p + c| <= |z|^p + |c| <= |z| while |z| <= 1/2 and |c| <= 1/4): every evaluation runs all
-// its iterations, so the cost of an evaluation's set-up and log is spread over the most iterations.
+// p >= 2 (if |z| <= 1/2 and |c| <= 1/4 then |z^p + c| <= 2^-p + 1/4 <= 1/2, and z_0 = c): every
+// evaluation runs all its iterations, so the cost of an evaluation's set-up and log is spread over the most iterations.
 // That is the best iterations per second this DE build can reach: the ceiling a frame compares with.
 // With COUNT_DE_EVALUATIONS each invocation stores the iterations of the fractal's map its
 // evaluations took instead, so that the ceiling can be given in iterations per second.

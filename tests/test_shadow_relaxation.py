@@ -98,10 +98,10 @@ def test_relaxation_is_checked(gl_context):
 
 @pytest.mark.parametrize("relaxed", [{"shadow_omega": OMEGA}, {"relaxation": "keinert"}])
 def test_bundles_on_relaxed_shadow_rays_light_nothing(gl_context, relaxed):
-    """A relaxed march that leaves its interval returns past it, as the plain march does, so the
-    ray goes on to the bundle's jump; returning short of it left the ray lit (cave: 53 pixels at
-    160 x 160 with keinert steps, 4.8 % of the hit pixels changed with shadow_omega)."""
-    s = thesis_scene("cave", 96)
+    """A relaxed march that leaves its interval returns with t past its end, as the plain march does,
+    so that shade.glsl goes on to the bundle's jump; a march that stopped short of the end would be
+    taken for a miss there and leave the ray lit (cave at 160 x 160: 53-57 pixels)."""
+    s = thesis_scene("cave", 160)
     alone = frame(gl_context, s, **relaxed)
     bundled = frame(gl_context, s, shadow_bundles=True, **relaxed)
     lum = lambda f: f.color[..., :3].sum(axis=-1)[alone.hit]

@@ -73,7 +73,7 @@ def march(de, t_end: float, alpha: float, max_steps: int, relaxation: str = "non
     z = _step(r, relax, relaxation)
     while steps < max_steps:
         if t + r > t_end:
-            return False, t, steps, evaluated
+            return False, t + r, steps, evaluated    # past t_end, as the plain march leaves
         big_t = t + z
         big_r = de(big_t)
         evaluated.append(big_t)

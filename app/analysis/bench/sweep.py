@@ -61,9 +61,10 @@ def run_sweep(bench: Bench, scenes: list[Scene], methods: list[Method], shadows:
             ref, ref_scene = refs[scene.name]
             s = configure(scene, m, shadows, bench.width, bench.height,
                           **{**params, "alpha": st["alpha"], "steps": st["steps"], "iterations": st["iterations"]})
-            result, frame = bench.measure(s, build=m.build)     # the method's passes, DE and step rule
+            result, frame = bench.measure(s, build=m.build)     # the method's passes, DE, step rule, shadow rays
             configs.append({"scene": scene.name, "shadows": shadows, **st, "passes": m.passes, "de": m.de,
-                            "relaxation": m.relaxation, "params": dataclasses.asdict(s.params),
+                            "relaxation": m.relaxation, "shadow_rays": m.shadow_rays,
+                            "params": dataclasses.asdict(s.params),
                             **result, "error_vs_reference": bench.compare(frame, s, ref, ref_scene)})
             bench.progress.step(f"{scene.name} {_setting_label(st)}: {fnum(result['ms']['median'])} ms")
     return out

@@ -93,7 +93,8 @@ def add_ceiling_fractions(result: dict) -> None:
             continue
         c["iterations_per_second"] = iterations * c["pixels"] / seconds
         c["ceiling_fraction"] = {k: c["iterations_per_second"] / probe[k + "_iterations"]
-                                 for k in ("divergent", "coherent", "saturated", "ceiling")}
+                                 for k in ("divergent", "coherent", "saturated", "ceiling")
+                                 if probe.get(k + "_iterations")}      # a set whose timer was not trusted: none
 
 
 def measure_skips(bench: Bench, scene: Scene, params: dict) -> list[dict]:
