@@ -11,7 +11,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from app.analysis.bench.methods import SHADOW_OMEGA  # noqa: E402
+from app.analysis.bench.methods import shadow_ray_options  # noqa: E402
 from app.gpu.context import describe, headless_context  # noqa: E402
 from app.gpu.renderer import Renderer  # noqa: E402
 from app.model.params import load_scene  # noqa: E402
@@ -22,9 +22,7 @@ def main() -> int:
     ctx = headless_context()
     print(f"accelerated shadow rays against plain ones, accel3, shadows on, thesis look, {size} x {size}, "
           f"{describe(ctx)}")
-    renderers = {"plain": Renderer(ctx, size, size), "bundles": Renderer(ctx, size, size, shadow_bundles=True),
-                 "riding": Renderer(ctx, size, size, accelerate_shadows=True),
-                 "relaxed": Renderer(ctx, size, size, shadow_omega=SHADOW_OMEGA)}
+    renderers = {k: Renderer(ctx, size, size, **shadow_ray_options(k)) for k in ("plain", "bundles", "riding", "relaxed")}
     for name in ("front", "broccolis", "cave", "back"):
         s = load_scene(name)
         s = dataclasses.replace(s, width=size, height=size, method="accel", shadows=True, look=None,

@@ -11,14 +11,14 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from app.analysis.bench.measure import de_per_pixel  # noqa: E402
-from app.analysis.bench.methods import SHADOW_OMEGA, configure, parse_methods  # noqa: E402
+from app.analysis.bench.methods import configure, parse_methods, shadow_ray_options  # noqa: E402
 from app.analysis.results import write_json  # noqa: E402
 from app.gpu.context import describe, headless_context  # noqa: E402
 from app.gpu.renderer import Renderer  # noqa: E402
 from app.model.params import load_scene  # noqa: E402
 
-BUILDS = {"plain": {}, "relaxed": {"shadow_omega": SHADOW_OMEGA}, "bundles": {"shadow_bundles": True},
-          "both": {"shadow_omega": SHADOW_OMEGA, "shadow_bundles": True}}
+BUILDS = {**{k: shadow_ray_options(k) for k in ("plain", "relaxed", "bundles")},
+          "both": {**shadow_ray_options("relaxed"), **shadow_ray_options("bundles")}}
 ACCELERATED = ("accel3", "accel3 relaxed", "accel3 bundles", "accel3 both")
 
 

@@ -34,11 +34,6 @@ def rows(result: dict | None, **match) -> list[dict]:
     return [r for r in result["configurations"] if all(r.get(k) == v for k, v in match.items())]
 
 
-def one(result: dict | None, **match) -> dict | None:
-    found = rows(result, **match)
-    return found[0] if found else None
-
-
 def method_of(row: dict) -> str:
     return row["method"].split("/")[0]
 
@@ -52,10 +47,6 @@ def find(result: dict | None, method: str, **match) -> dict | None:
         if method_of(r) == method and all(fields.get(k) == v for k, v in match.items()):
             return r
     return None
-
-
-def fmt(x, spec=".2f") -> str:
-    return "-" if x is None else format(x, spec)
 
 
 def span(values: list[float], spec=".2f", suffix="") -> str:

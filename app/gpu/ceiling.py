@@ -23,7 +23,7 @@ from app.model.parameters import uniform_values
 from app.model.params import Scene
 from app.gpu.specialisation import de_defines
 from app.gpu.shaders import SHADER_DIR, load
-from app.gpu.frame_timing import GARBAGE_TIMER_MS, UNTRUSTED_TIMER_RATIO
+from app.gpu.frame_timing import trusted_reading
 from app.gpu.timing import PassTimer
 
 #: invocations x samples per dispatch: 67 M evaluations, over 15 times an H100 full (132 SMs x 2048 threads)
@@ -64,9 +64,7 @@ def de_throughput(ctx, scene: Scene, *, de_kind: str = "auto", repeats: int = 5,
                 walls.append(time.perf_counter() - started)
                 times.append(timer.wait()[kind] / 1e3)
             prog.release()
-            # frame_timing's rule: a read of 2^32 ns or under 1/50 of the wall time is not a timing
-            trusted = [t for t, w in zip(times, walls)
-                       if w / UNTRUSTED_TIMER_RATIO <= t < GARBAGE_TIMER_MS / 1e3]
+            trusted = [t for t, w in zip(times, walls) if trusted_reading(1e3 * t, 1e3 * w)]
             out[kind] = invocations * samples / min(trusted) if trusted else None
             out[kind + "_wall"] = invocations * samples / min(walls)
             counting = _program(ctx, scene, de_kind, kind, samples, shader_dir, counting=True)

@@ -76,6 +76,12 @@ def time_frames(ctx, renderer, scene: Scene, frames: int, warmup: int, warmup_s:
     return result
 
 
+def trusted_reading(gpu_ms: float, wall_ms: float) -> bool:
+    """Whether a GPU timer read is a timing: below GARBAGE_TIMER_MS, and at least
+    1/UNTRUSTED_TIMER_RATIO of the wall time around it."""
+    return wall_ms / UNTRUSTED_TIMER_RATIO <= gpu_ms < GARBAGE_TIMER_MS
+
+
 def time_alternately(ctx, renderers: dict, scene: Scene, frames: int, warmup: int, rounds: int = 2) -> dict:
     """time_frames of several builds of one scene, `rounds` blocks of frames each, taken in turn so
     that every build sees the same clocks and temperature: {key: [timing of each block]}. Each

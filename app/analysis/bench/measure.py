@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from app.analysis import metrics
-from app.analysis.bench.methods import SHADOW_OMEGA
+from app.analysis.bench.methods import shadow_ray_options
 from app.gpu.frame_timing import time_frames
 from app.model.params import Scene
 from app.progress import Steps
@@ -36,6 +36,10 @@ def de_per_pixel(counts: dict[str, int], width: int, height: int) -> dict:
     return out
 
 
+#: a build's (passes, DE, relaxation, shadow rays) where it names fewer
+BUILD_DEFAULTS = ("compute", "auto", "none", "plain")
+
+
 class Bench:
     """One GL context, the renderers (one per build) and the reference frames, cached."""
 
@@ -60,15 +64,14 @@ class Bench:
         COUNT_DE_EVALUATIONS skip is the counting build)."""
         if define == "COUNT_DE_EVALUATIONS":
             counting, define = True, None
-        build = (tuple(build) + ("none", "plain")[len(build) - 2:])[:4]
+        build = tuple(build) + BUILD_DEFAULTS[len(build):]
         key = (counting, define, build)
         if key not in self._renderers:
+            passes, de, relaxation, shadow_rays = build
             self._renderers[key] = self._Renderer(self.ctx, self.width, self.height, count_de_evaluations=counting,
                                                   extra_defines={define: True} if define else {},
-                                                  passes=build[0], de=build[1], relaxation=build[2],
-                                                  accelerate_shadows=build[3] == "riding",
-                                                  shadow_bundles=build[3] == "bundles",
-                                                  shadow_omega=SHADOW_OMEGA if build[3] == "relaxed" else None)
+                                                  passes=passes, de=de, relaxation=relaxation,
+                                                  **shadow_ray_options(shadow_rays))
         return self._renderers[key]
 
     def release(self):

@@ -48,6 +48,12 @@ SHADOW_RAYS = ("plain", "riding", "bundles", "relaxed")
 SHADOW_OMEGA = 1.5
 
 
+def shadow_ray_options(kind: str) -> dict:
+    """The Renderer keyword arguments of a SHADOW_RAYS kind."""
+    return {"plain": {}, "riding": {"accelerate_shadows": True}, "bundles": {"shadow_bundles": True},
+            "relaxed": {"shadow_omega": SHADOW_OMEGA}}[kind]
+
+
 def with_builds(methods: list[Method], passes: list[str], des: list[str],
                 relaxations: list[str] = ("none",), shadow_rays: list[str] = ("plain",)) -> list[Method]:
     """Every method once per pass type, DE kind, relaxation and shadow-ray acceleration; labels gain
