@@ -14,12 +14,14 @@ import numpy as np
 class DECounter:
     def __init__(self, ctx: moderngl.Context, width: int, height: int):
         self.ctx = ctx
+        self.keep_slots = False                   # True: slots[name] keeps each slot's evaluations
+        self.slots: dict[str, np.ndarray] = {}
         self.buffer = ctx.buffer(reserve=8 * width * height)      # (evaluations, iterations) per slot
         self.counts: dict[str, int] = {}
         self.iterations: dict[str, int] = {}
 
     def begin_frame(self) -> None:
-        self.counts, self.iterations = {}, {}
+        self.counts, self.iterations, self.slots = {}, {}, {}
 
     def begin(self, name: str) -> None:
         self.buffer.clear()
@@ -30,6 +32,8 @@ class DECounter:
         slots = np.frombuffer(self.buffer.read(), "u4").reshape(-1, 2)
         self.counts[name] = int(slots[:, 0].sum(dtype=np.uint64))
         self.iterations[name] = int(slots[:, 1].sum(dtype=np.uint64))
+        if self.keep_slots:
+            self.slots[name] = slots[:, 0].copy()
 
     def release(self) -> None:
         self.buffer.release()

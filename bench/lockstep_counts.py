@@ -1,0 +1,104 @@
+"""Why fewer DE evaluations need not mean less GPU time: a count of the work a GPU does in lockstep.
+
+A GPU runs a compute shader's invocations in warps of 32 that step together: a warp's march takes as
+many DE evaluations as its slowest lane, and its other lanes wait. So a pass costs the sum over warps
+of 32 x (the warp's most evaluations), not the sum over lanes. This script counts both, per pass,
+for classic and accel3 in compute passes at the benchmark views, from each invocation's own count
+(the counting build's slots). The pixel passes run in 8 x 8 work groups, pass 1 in 8 x 16 groups of
+blocks; with invocations numbered row by row (x fastest), a warp of 32 is 8 wide and 4 high in
+either. Warps of 32 are NVIDIA's (AMD's are 32 or 64): the layout is the renderer's, the warp
+width an assumption, stated in the output.
+
+"lockstep DE/px" is that sum divided by the pixels; "lane use" is DE/px over lockstep DE/px (1: no
+lane ever waits). The ratio of accel3's lockstep count to classic's is what the GPU time ratio
+would be if every warp's time were its evaluations; the passes whose grids this script does not
+model (the shadow riders' and bundles') are counted as plain sums.
+
+Usage: python bench/lockstep_counts.py OUT.json [SIZE] > OUT.md
+"""
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from app.analysis.bench.methods import configure, parse_methods  # noqa: E402
+from app.analysis.results import write_json  # noqa: E402
+from app.gpu.context import describe, headless_context  # noqa: E402
+from app.gpu.renderer import Renderer  # noqa: E402
+from app.model.params import load_scene  # noqa: E402
+
+WARP = (8, 4)   # 32 invocations of an 8-wide work group, numbered x fastest
+
+
+def lockstep(counts: np.ndarray, width: int, height: int) -> int:
+    """Sum over warps of (lanes per warp) x (the warp's most evaluations), for one count per
+    invocation of a width x height grid (lanes outside the grid count 0 but occupy their warp)."""
+    wx, wy = WARP
+    grid = np.zeros((math.ceil(height / wy) * wy, math.ceil(width / wx) * wx), np.int64)
+    grid[:height, :width] = counts[:width * height].reshape(height, width)
+    warps = grid.reshape(grid.shape[0] // wy, wy, grid.shape[1] // wx, wx).max(axis=(1, 3))
+    return int(warps.sum()) * wx * wy
+
+
+def pass_grid(name: str, width: int, height: int, block: int) -> tuple[int, int] | None:
+    """The invocation grid of a pass whose slots are numbered row by row; None for one not modelled."""
+    if name in ("pass2", "pass3"):
+        return width, height
+    if name == "pass1":
+        return math.ceil(width / block), math.ceil(height / block)
+    return None
+
+
+def measure(renderer: Renderer, scene, size: int, block: int) -> dict:
+    renderer.render(scene)
+    slots = renderer.counter.slots
+    pixels = size * size
+    out = {}
+    for name, counts in slots.items():
+        grid = pass_grid(name, size, size, block)
+        total = int(counts.sum(dtype=np.uint64))
+        out[name] = {"de_per_pixel": total / pixels,
+                     "lockstep_per_pixel": (lockstep(counts, *grid) if grid else total) / pixels}
+    out["total"] = {k: sum(v[k] for v in out.values()) for k in ("de_per_pixel", "lockstep_per_pixel")}
+    return out
+
+
+def main() -> int:
+    out_path = sys.argv[1]
+    size = int(sys.argv[2]) if len(sys.argv) > 2 else 960
+    ctx = headless_context(0)
+    renderer = Renderer(ctx, size, size, count_de_evaluations=True)
+    renderer.counter.keep_slots = True
+    classic, accel3 = parse_methods("classic,accel3")
+    print(f"DE evaluations per pixel and in lockstep (warps of {WARP[0] * WARP[1]}), compute passes, "
+          f"{size} x {size}, {describe(ctx)}\n")
+    print("| scene | shadows | method | DE/px | lockstep DE/px | lane use | pass 1 | pass 2 | pass 3 "
+          "| DE ratio to classic | lockstep ratio to classic |")
+    print("|---" * 11 + "|")
+    out = {"size": size, "warp": WARP[0] * WARP[1], "rows": {}}
+    for name in ("front", "broccolis", "cave", "back"):
+        for shadows in (False, True):
+            base = None
+            for method in (classic, accel3):
+                scene = configure(load_scene(name), method, shadows, size, size)
+                row = measure(renderer, scene, size, scene.params.block)
+                out["rows"][f"{name} {'on' if shadows else 'off'} {method.label}"] = row
+                base = base or row["total"]
+                t = row["total"]
+                cell = lambda p: (f"{row[p]['de_per_pixel']:.2f} / {row[p]['lockstep_per_pixel']:.2f}"
+                                  if p in row else "-")
+                print(f"| {name} | {'on' if shadows else 'off'} | {method.label} | {t['de_per_pixel']:.2f} "
+                      f"| {t['lockstep_per_pixel']:.2f} | {t['de_per_pixel'] / t['lockstep_per_pixel']:.2f} "
+                      f"| {cell('pass1')} | {cell('pass2')} | {cell('pass3')} "
+                      f"| {t['de_per_pixel'] / base['de_per_pixel']:.2f}x "
+                      f"| {t['lockstep_per_pixel'] / base['lockstep_per_pixel']:.2f}x |", flush=True)
+    renderer.release()
+    write_json(out, out_path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

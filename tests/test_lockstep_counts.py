@@ -1,0 +1,45 @@
+"""bench/lockstep_counts.py: a warp's cost is 32 x its slowest lane, read from the counting build's
+per-invocation slots."""
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "bench"))
+
+from lockstep_counts import lockstep, measure  # noqa: E402
+
+from app.analysis.bench.methods import configure, parse_methods  # noqa: E402
+from app.gpu.renderer import Renderer  # noqa: E402
+from app.model.params import load_scene  # noqa: E402
+
+
+def test_a_warp_costs_its_slowest_lane_times_its_lanes():
+    counts = np.ones(16 * 8, np.uint32)
+    assert lockstep(counts, 16, 8) == 16 * 8            # equal lanes: no waiting
+    counts[0] = 10                                      # one slow lane in the warp of x 0..7, y 0..3
+    assert lockstep(counts, 16, 8) == 32 * 10 + 3 * 32
+    counts[4 * 16 + 0] = 10                             # (x 0, y 4): the warp below, another 32 x 10
+    assert lockstep(counts, 16, 8) == 2 * 32 * 10 + 2 * 32
+
+
+def test_lanes_outside_the_grid_occupy_their_warp():
+    counts = np.full(10 * 5, 2, np.uint32)              # 10 x 5: warps of 8 x 4 overhang both ways
+    assert lockstep(counts, 10, 5) == 2 * 32 * 4
+
+
+def test_slots_add_up_to_the_counts_and_lockstep_bounds_them(gl_context):
+    size = 48
+    r = Renderer(gl_context, size, size, count_de_evaluations=True)
+    try:
+        r.counter.keep_slots = True
+        classic, accel3 = parse_methods("classic,accel3")
+        scene = configure(load_scene("cave"), accel3, True, size, size)
+        row = measure(r, scene, size, scene.params.block)
+        counts = r.read().de_evaluations
+        for name in ("pass1", "pass2", "pass3"):
+            assert row[name]["de_per_pixel"] * size * size == counts[name]
+            assert row[name]["lockstep_per_pixel"] >= row[name]["de_per_pixel"] > 0
+        assert row["pass2"]["lockstep_per_pixel"] > row["pass2"]["de_per_pixel"]   # rays differ in length
+    finally:
+        r.release()
