@@ -8,7 +8,8 @@
 #   4. double against float at the front view, 960 x 960 with shadows;
 #   5. 960 x 960, compute, shadows on: plain, riding, bundled and over-relaxed shadow rays, classic and accel3;
 #   6. where riding, bundled and over-relaxed shadow rays change the image (darker / lighter pixels), 960 x 960;
-#   7. the deep zooms at 3840 x 2160 without shadows, and at 960 x 960 with.
+#   7. the deep zooms at 3840 x 2160 without shadows, and at 960 x 960 with;
+#   8. DE evaluations in lockstep (warps of 32) per pass, 960 x 960 (bench/lockstep_counts.py).
 # Usage: bench/run_gpu_session3.sh WORK_DIR PACK.tgz. SMALL=1 runs the same steps at tiny sizes
 # (a check of the script itself on llvmpipe).
 set -uo pipefail
@@ -36,4 +37,5 @@ cap 30 $b --width $w4 --height $h4 --scenes $zooms --methods accel3 --passes com
   --no-flip --no-ceiling --out "$out/zoom-4k-noshadows.json" > "$out/zoom-4k-noshadows.md" 2>> "$log"
 cap 20 $b --width $m --height $m --scenes zoom-9,zoom-12 --methods accel3 --passes compute --shadows on \
   --shadow-rays plain,bundles --no-flip --no-ceiling --out "$out/zoom-960-shadows.json" > "$out/zoom-960-shadows.md" 2>> "$log"
+cap 30 python3 bench/lockstep_counts.py "$out/lockstep-960.json" $m > "$out/lockstep-960.md" 2>> "$log"
 echo done >> "$log"; pack_results
