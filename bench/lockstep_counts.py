@@ -1,4 +1,5 @@
-"""Why fewer DE evaluations need not mean less GPU time: a count of the work a GPU does in lockstep.
+"""Why fewer DE evaluations need not mean less GPU time: the work a GPU does in lockstep, and the
+longest chain of evaluations a pass must wait for.
 
 A GPU runs a compute shader's invocations in warps of 32 that step together: a warp's march takes as
 many DE evaluations as its slowest lane, and its other lanes wait. So a pass costs the sum over warps
@@ -14,6 +15,11 @@ lane ever waits). The ratio of accel3's lockstep count to classic's is what the 
 would be if every warp's time were its evaluations; the passes whose grids this script does not
 model (the shadow riders' and bundles') are counted as plain sums.
 
+Where the GPU clock is trusted it also times each configuration (GPU ms per pass, median of 10
+frames) and gives each pass's floor: its longest invocation's evaluations and iterations at the
+latency of one DE evaluation that waits for the last (app/gpu/ceiling.py de_latency). No pass can
+finish before its longest march does, however many SMs are idle.
+
 Usage: python bench/lockstep_counts.py OUT.json [SIZE] > OUT.md
 """
 import math
@@ -26,11 +32,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from app.analysis.bench.methods import configure, parse_methods  # noqa: E402
 from app.analysis.results import write_json  # noqa: E402
+from app.gpu.ceiling import de_latency  # noqa: E402
 from app.gpu.context import describe, headless_context  # noqa: E402
+from app.gpu.frame_timing import time_frames  # noqa: E402
 from app.gpu.renderer import Renderer  # noqa: E402
 from app.model.params import load_scene  # noqa: E402
 
 WARP = (8, 4)   # 32 invocations of an 8-wide work group, numbered x fastest
+PASSES = ("pass1", "pass2", "pass3")
 
 
 def lockstep(counts: np.ndarray, width: int, height: int) -> int:
@@ -52,50 +61,74 @@ def pass_grid(name: str, width: int, height: int, block: int) -> tuple[int, int]
     return None
 
 
-def measure(renderer: Renderer, scene, size: int, block: int) -> dict:
+def measure(renderer: Renderer, scene, size: int, block: int, latency: dict | None = None) -> dict:
+    """Per pass: DE/px, lockstep DE/px, and with a latency probe the floor (ms) of its longest march."""
     renderer.render(scene)
-    slots = renderer.counter.slots
     pixels = size * size
     out = {}
-    for name, counts in slots.items():
+    for name, slots in renderer.counter.slots.items():
+        evaluations, iterations = slots[:, 0], slots[:, 1]
         grid = pass_grid(name, size, size, block)
-        total = int(counts.sum(dtype=np.uint64))
+        total = int(evaluations.sum(dtype=np.uint64))
         out[name] = {"de_per_pixel": total / pixels,
-                     "lockstep_per_pixel": (lockstep(counts, *grid) if grid else total) / pixels}
+                     "lockstep_per_pixel": (lockstep(evaluations, *grid) if grid else total) / pixels}
+        if latency is not None:
+            chain = latency["per_evaluation_s"] * evaluations + latency["per_iteration_s"] * iterations.astype(np.float64)
+            out[name]["floor_ms"] = 1e3 * float(chain.max())
     out["total"] = {k: sum(v[k] for v in out.values()) for k in ("de_per_pixel", "lockstep_per_pixel")}
     return out
+
+
+def cell(row: dict, p: str, key: str, fmt: str = ".2f") -> str:
+    return format(row[p][key], fmt) if p in row and row[p].get(key) is not None else "-"
 
 
 def main() -> int:
     out_path = sys.argv[1]
     size = int(sys.argv[2]) if len(sys.argv) > 2 else 960
     ctx = headless_context(0)
-    renderer = Renderer(ctx, size, size, count_de_evaluations=True)
-    renderer.counter.keep_slots = True
+    counting = Renderer(ctx, size, size, count_de_evaluations=True)
+    counting.counter.keep_slots = True
+    timed = Renderer(ctx, size, size)
     classic, accel3 = parse_methods("classic,accel3")
+    latency = de_latency(ctx, load_scene("front"))
     print(f"DE evaluations per pixel and in lockstep (warps of {WARP[0] * WARP[1]}), compute passes, "
           f"{size} x {size}, {describe(ctx)}\n")
+    if latency:
+        print(f"Latency of one DE evaluation waiting for the last: {1e9 * latency['per_evaluation_s']:.1f} ns "
+              f"+ {1e9 * latency['per_iteration_s']:.1f} ns per iteration "
+              f"({1e9 * latency['saturated_s']:.1f} ns at {latency['saturated_iterations']:.0f} iterations).\n")
+    else:
+        print("No trusted GPU clock: no times, no floors.\n")
     print("| scene | shadows | method | DE/px | lockstep DE/px | lane use | pass 1 | pass 2 | pass 3 "
-          "| DE ratio to classic | lockstep ratio to classic |")
-    print("|---" * 11 + "|")
-    out = {"size": size, "warp": WARP[0] * WARP[1], "rows": {}}
+          "| DE ratio | lockstep ratio | GPU ms: pass 1 / 2 / 3 | floor ms: pass 1 / 2 / 3 | GPU ms ratio |")
+    print("|---" * 14 + "|")
+    out = {"size": size, "warp": WARP[0] * WARP[1], "gpu": describe(ctx), "latency": latency, "rows": {}}
     for name in ("front", "broccolis", "cave", "back"):
         for shadows in (False, True):
             base = None
             for method in (classic, accel3):
                 scene = configure(load_scene(name), method, shadows, size, size)
-                row = measure(renderer, scene, size, scene.params.block)
+                row = measure(counting, scene, size, scene.params.block, latency)
+                timing = time_frames(ctx, timed, scene, frames=10, warmup=3) if latency else None
+                if timing and timing["ms_source"] == "gpu":
+                    row["gpu_ms"] = timing["ms"]["median"]
+                    for p, s in timing["passes_ms"].items():
+                        row.setdefault(p, {})["gpu_ms"] = s["median"]
                 out["rows"][f"{name} {'on' if shadows else 'off'} {method.label}"] = row
-                base = base or row["total"]
+                base = base or row
                 t = row["total"]
-                cell = lambda p: (f"{row[p]['de_per_pixel']:.2f} / {row[p]['lockstep_per_pixel']:.2f}"
-                                  if p in row else "-")
+                ms = " / ".join(cell(row, p, "gpu_ms", ".3f") for p in PASSES)
+                floor = " / ".join(cell(row, p, "floor_ms", ".3f") for p in PASSES)
+                ratio = f"{row['gpu_ms'] / base['gpu_ms']:.2f}x" if "gpu_ms" in row and "gpu_ms" in base else "-"
                 print(f"| {name} | {'on' if shadows else 'off'} | {method.label} | {t['de_per_pixel']:.2f} "
                       f"| {t['lockstep_per_pixel']:.2f} | {t['de_per_pixel'] / t['lockstep_per_pixel']:.2f} "
-                      f"| {cell('pass1')} | {cell('pass2')} | {cell('pass3')} "
-                      f"| {t['de_per_pixel'] / base['de_per_pixel']:.2f}x "
-                      f"| {t['lockstep_per_pixel'] / base['lockstep_per_pixel']:.2f}x |", flush=True)
-    renderer.release()
+                      + "".join(f"| {cell(row, p, 'de_per_pixel')} / {cell(row, p, 'lockstep_per_pixel')} " for p in PASSES)
+                      + f"| {t['de_per_pixel'] / base['total']['de_per_pixel']:.2f}x "
+                      f"| {t['lockstep_per_pixel'] / base['total']['lockstep_per_pixel']:.2f}x | {ms} | {floor} | {ratio} |",
+                      flush=True)
+    counting.release()
+    timed.release()
     write_json(out, out_path)
     return 0
 

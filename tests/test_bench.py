@@ -305,6 +305,29 @@ def test_ceiling_probe_counts_evaluations_and_iterations_per_second(gl_context):
     assert 0 < rates["coherent_iterations_per_evaluation"] <= p.iterations
 
 
+def test_latency_probe_chains_full_and_escaping_evaluations(gl_context):
+    """The latency probe's two chains: every saturated evaluation runs all its iterations, the
+    escaping points take as many as a float64 count of their orbits (no shared code) says, and the
+    fit gives time = per evaluation + per iteration x iterations for both chains."""
+    from app.gpu.ceiling import de_latency
+    from app.model.de import radii
+    from app.model.params import load_scene
+    scene = load_scene("front")
+    p = scene.params
+    lat = de_latency(gl_context, scene, chain=64, repeats=1, clock="wall")
+    assert lat["saturated_iterations"] == p.iterations
+    r = radii(p.power, p.bailout)
+    points = np.stack([np.full(32, 1.1), 1e-3 * np.arange(32), np.zeros(32)], axis=1)
+    expected = _iterations(points, p.power, p.iterations, r["uEscapeRadius"], r["uFarRadius"])
+    assert lat["escaping_iterations"] == expected.max()
+    for kind in ("saturated", "escaping"):
+        assert lat[kind + "_s"] > 0
+        fit = lat["per_evaluation_s"] + lat["per_iteration_s"] * lat[kind + "_iterations"]
+        assert fit == pytest.approx(lat[kind + "_s"], rel=1e-9)
+    gpu = de_latency(gl_context, scene, chain=64, repeats=1)
+    assert gpu is None or gpu["saturated_s"] > 0     # None where the timer reads nothing (llvmpipe)
+
+
 def test_frames_are_compared_with_the_fastest_point_set_of_the_probe():
     """The `iterations/s of ceiling` column divides by the most iterations per second of the three
     point sets, whichever it is, and the table says which one that was."""

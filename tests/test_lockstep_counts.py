@@ -4,6 +4,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "bench"))
 
@@ -39,7 +40,14 @@ def test_slots_add_up_to_the_counts_and_lockstep_bounds_them(gl_context):
         counts = r.read().de_evaluations
         for name in ("pass1", "pass2", "pass3"):
             assert row[name]["de_per_pixel"] * size * size == counts[name]
+            assert "floor_ms" not in row[name]            # no latency probe given
             assert row[name]["lockstep_per_pixel"] >= row[name]["de_per_pixel"] > 0
         assert row["pass2"]["lockstep_per_pixel"] > row["pass2"]["de_per_pixel"]   # rays differ in length
+        latency = {"per_evaluation_s": 1e-6, "per_iteration_s": 1e-7}
+        row = measure(r, scene, size, scene.params.block, latency)
+        slots = r.counter.slots["pass2"]
+        longest = max(1e-6 * e + 1e-7 * i for e, i in slots.tolist())
+        assert row["pass2"]["floor_ms"] == pytest.approx(1e3 * longest)
+        assert row["pass2"]["floor_ms"] >= 1e-3 * row["pass2"]["de_per_pixel"]   # the longest march, not the mean
     finally:
         r.release()

@@ -83,6 +83,60 @@ def de_throughput(ctx, scene: Scene, *, de_kind: str = "auto", repeats: int = 5,
     return out
 
 
+#: DE evaluations in a row per invocation of the latency probe
+CHAIN = 2048
+
+
+def de_latency(ctx, scene: Scene, *, de_kind: str = "auto", repeats: int = 5, chain: int = CHAIN,
+               clock: str = "gpu", shader_dir=SHADER_DIR) -> dict | None:
+    """The time of one DE evaluation when it cannot overlap with another (shaders/de_latency.comp:
+    one warp, each evaluation's point waiting for the last result, as a march's do), on saturated
+    points (every iteration run) and escaping ones: `KIND_s` per evaluation and `KIND_iterations`
+    per evaluation; from the two, time = per_evaluation_s + per_iteration_s x iterations. A pass
+    lasts at least its longest such chain (bench/lockstep_counts.py). clock "gpu": timer queries,
+    None where they are not trusted (llvmpipe); "wall": perf_counter around each finished dispatch
+    (driver overhead included: a check of the probe where no GPU clock is)."""
+    timer = PassTimer(ctx)
+    buf = ctx.buffer(reserve=4 * 32)
+    buf.bind_to_storage_buffer(0)
+    out = {}
+    try:
+        for kind in ("saturated", "escaping"):
+            defines = {**de_defines(scene, de_kind), "CHAIN": chain, "SATURATED": kind == "saturated"}
+            prog = _compiled(ctx, scene, "de_latency.comp", defines, shader_dir)
+            prog.run(1)      # warm-up
+            ctx.finish()
+            seconds = []
+            for _ in range(repeats):
+                started = time.perf_counter()
+                timer.begin_frame()
+                timer.begin(kind)
+                prog.run(1)
+                timer.end()
+                timer.end_frame()
+                ctx.finish()
+                wall_ms, gpu_ms = 1e3 * (time.perf_counter() - started), timer.wait()[kind]
+                if clock == "wall":
+                    seconds.append(wall_ms / 1e3 / chain)
+                elif trusted_reading(gpu_ms, wall_ms):
+                    seconds.append(gpu_ms / 1e3 / chain)
+            prog.release()
+            counting = _compiled(ctx, scene, "de_latency.comp", {**defines, "COUNT_DE_EVALUATIONS": True}, shader_dir)
+            counting.run(1)
+            out[kind + "_iterations"] = float(np.frombuffer(buf.read(), "f4").max()) / chain
+            counting.release()
+            if not seconds:
+                return None
+            out[kind + "_s"] = min(seconds)
+    finally:
+        buf.release()
+        timer.release()
+    di = out["saturated_iterations"] - out["escaping_iterations"]
+    out["per_iteration_s"] = (out["saturated_s"] - out["escaping_s"]) / di
+    out["per_evaluation_s"] = out["escaping_s"] - out["per_iteration_s"] * out["escaping_iterations"]
+    return out
+
+
 def _grid(groups: int) -> tuple[int, int]:
     """(x, y) work groups, x * y == groups, x at most 32768: GL guarantees only 65535 per dimension."""
     x = groups
@@ -95,11 +149,16 @@ def _grid(groups: int) -> tuple[int, int]:
 
 def _program(ctx, scene: Scene, de_kind: str, kind: str, samples: int, shader_dir, counting: bool):
     """shaders/de_throughput.comp with the render's DE build, its uniforms set."""
-    p = scene.params
     defines = {**de_defines(scene, de_kind), "SAMPLES": samples, "COHERENT": kind == "coherent",
                "SATURATED": kind == "saturated",
                "COUNT_DE_EVALUATIONS": counting}
-    prog = ctx.compute_shader(load("de_throughput.comp", defines, shader_dir=shader_dir).text)
+    return _compiled(ctx, scene, "de_throughput.comp", defines, shader_dir)
+
+
+def _compiled(ctx, scene: Scene, name: str, defines: dict, shader_dir):
+    """A probe's compute shader with the scene's uniforms set."""
+    p = scene.params
+    prog = ctx.compute_shader(load(name, defines, shader_dir=shader_dir).text)
     for name, value in {**uniform_values(p), **fractals.radii(scene.fractal, p)}.items():
         if name in prog:
             prog[name].value = value

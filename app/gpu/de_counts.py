@@ -14,7 +14,7 @@ import numpy as np
 class DECounter:
     def __init__(self, ctx: moderngl.Context, width: int, height: int):
         self.ctx = ctx
-        self.keep_slots = False                   # True: slots[name] keeps each slot's evaluations
+        self.keep_slots = False   # True: slots[name] keeps each slot's (evaluations, iterations)
         self.slots: dict[str, np.ndarray] = {}
         self.buffer = ctx.buffer(reserve=8 * width * height)      # (evaluations, iterations) per slot
         self.counts: dict[str, int] = {}
@@ -33,7 +33,7 @@ class DECounter:
         self.counts[name] = int(slots[:, 0].sum(dtype=np.uint64))
         self.iterations[name] = int(slots[:, 1].sum(dtype=np.uint64))
         if self.keep_slots:
-            self.slots[name] = slots[:, 0].copy()
+            self.slots[name] = slots.copy()
 
     def release(self) -> None:
         self.buffer.release()
