@@ -1,13 +1,15 @@
 """Frame times of the double build against the float build (issue 13), side by side in one process.
 
     python bench/double_gpu.py OUT_DIR [--size 960] [--big 3840x2160] [--frames 20] [--warmup 3]
-                               [--steps times,big]
+                               [--steps times,big,tail]
 
 `times`: at size x size with shadows, accel3 and classic, compute passes, the front view and the
 zoom scenes (1e-6, 1e-9, 1e-12 from the surface): per view the float and the double build are
 timed alternately, frame block by frame block, so both see the same clocks and temperature; the
 ratio double / float is the issue's target (<= 4x). `big`: the same views at --big in double
-(and float beside it), frames per second (target >= 60 at 3840 x 2160). GPU ms from the timer
+(and float beside it), frames per second (target >= 60 at 3840 x 2160). `tail`: at the views where
+float suffices (front, broccolis, cave), at size x size and at --big, float, double, and double with
+every shadow step in double (no SHADOW_FLOAT_TAIL), timed alternately. GPU ms from the timer
 queries (app/bench.time_frames), wall ms beside it. Writes OUT_DIR/double-STEP.json and .md.
 """
 
@@ -106,6 +108,25 @@ def main(argv=None) -> int:
                              f"{m['double']['fps']:.1f} |")
                 print(lines[-1], flush=True)
                 save()
+        elif step == "tail":
+            lines += [f"double shadow rays with and without their float tail, accel3, shadows on, compute passes, "
+                      f"{info['device']}", "", "| view | size | float ms | double ms | double, all-double shadow rays ms "
+                      "| double / float | all-double / float |", "|---|---|---|---|---|---|---|"]
+            builds = {**renderers, "all-double": Renderer(ctx, args.size, args.size, passes="compute", precision="double",
+                                                          extra_defines={"SHADOW_FLOAT_TAIL": None})}
+            for w, h in ((args.size, args.size), big):
+                for name in ("front", "broccolis", "cave"):
+                    s = load_scene(name)
+                    scene = dataclasses.replace(s, width=w, height=h, method="accel", shadows=True,
+                                                params=dataclasses.replace(s.params, block=3))
+                    timed = time_alternately(ctx, builds, scene, max(4, args.frames // 2), args.warmup)
+                    ms = {k: sorted(t["ms"]["median"] for t in v)[len(v) // 2] for k, v in timed.items()}
+                    rows.append({"view": name, "size": [w, h], "ms": ms, "blocks": timed})
+                    lines.append(f"| {name} | {w} x {h} | {ms['float']:.3f} | {ms['double']:.3f} | {ms['all-double']:.3f} "
+                                 f"| {ms['double'] / ms['float']:.2f} | {ms['all-double'] / ms['float']:.2f} |")
+                    print(lines[-1], flush=True)
+                    save()
+            builds["all-double"].release()
         else:
             print(f"unknown step {step!r}", file=sys.stderr)
             return 2

@@ -1,6 +1,7 @@
 """Deep zoom in double precision (issue 13): the double build against float64 on the CPU at the zoom
 scenes (and float failing there), auto == float where float suffices, the refusals, navigation."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -219,3 +220,23 @@ def test_zoom_onto_the_surface_of_more_iterations(ctx, iterations):
     result = sd.compare_with_reference(r.read(), s, 1e-12)
     r.release()
     assert sd.deep_zoom_failures(result) == [] and result["hit_both"] > 500
+
+
+@pytest.mark.parametrize("name", ["front", "cave"])
+def test_shadow_rays_in_float_past_the_double_threshold_keep_the_image(ctx, name):
+    """The double build marches a shadow ray in float once its hit threshold is SHADOW_FLOAT_TAIL
+    float ulps of |origin| (shaders/shadow_march.glsl): at views where that is most of the ray, the
+    image is the all-double build's (0 pixels differ at 96 x 96; the issue allows 0.1 % of lit ones)."""
+    scene = dataclasses.replace(load_scene(name), width=64, height=64, shadows=True)
+    frames = {}
+    for key, extra in (("tail", {}), ("double", {"SHADOW_FLOAT_TAIL": None})):
+        r = Renderer(ctx, 64, 64, precision="double", extra_defines=extra)
+        try:
+            r.render(scene)
+            frames[key] = r.read()
+        finally:
+            r.release()
+    a, b = frames["tail"], frames["double"]
+    assert np.array_equal(a.hit, b.hit) and a.hit.mean() > 0.3
+    lum = lambda f: f.color[..., :3].sum(axis=-1)[b.hit]
+    assert (np.abs(lum(a) - lum(b)) > 1e-3).mean() <= 0.001

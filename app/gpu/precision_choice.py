@@ -37,6 +37,11 @@ def add_precision_argument(p) -> None:
                         "(default): double exactly where float32 runs out at this view")
 
 
+#: a double build's shadow rays march in float once their hit threshold is this many float ulps of
+#: |origin| (shaders/shadow_march.glsl, docs/double-precision.md)
+SHADOW_FLOAT_TAIL_ULPS = 1024
+
+
 def precision_defines(precision: str, de_defines: dict) -> dict:
     """Compile-time defines of a precision (part of every program's cache key). Refuses double
     without an integer power (de_defines lacks POWER_INTEGER) or for another fractal than the
@@ -49,7 +54,9 @@ def precision_defines(precision: str, de_defines: dict) -> dict:
     if precision == "double" and "POWER_INTEGER" not in de_defines:
         raise ParameterError("double precision needs an integer --power (its DE is trig-free); a "
                              "non-integer power renders in float only (--precision float)")
-    return {"PRECISION_DOUBLE": precision == "double"}
+    if precision == "float":
+        return {"PRECISION_DOUBLE": False}
+    return {"PRECISION_DOUBLE": True, "SHADOW_FLOAT_TAIL": SHADOW_FLOAT_TAIL_ULPS}
 
 
 def double_possible(scene: Scene) -> bool:

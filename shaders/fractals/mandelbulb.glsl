@@ -8,7 +8,7 @@
 // ITERATIONS compiles the iteration count in. Without them both are uniforms.
 // PRECISION_DOUBLE (precision.glsl): positions, the iteration and the DE in double, its log too
 // (log_double.glsl). Non-integer powers need double transcendentals: PRECISION_DOUBLE requires
-// POWER_INTEGER.
+// POWER_INTEGER. With SHADOW_FLOAT_TAIL a double build also gets float DEFloat(vec3).
 
 #include "precision.glsl"
 #ifdef PRECISION_DOUBLE
@@ -17,10 +17,11 @@
 #endif
 #include "log_double.glsl"
 #ifdef FLOAT_LOG
-#define logReal(x) real(log(float(x)))
+#define LOG_DOUBLE_BUILD(x) real(log(float(x)))
 #else
-#define logReal logDouble
+#define LOG_DOUBLE_BUILD logDouble
 #endif
+#define logReal LOG_DOUBLE_BUILD
 #else
 #define logReal log
 #endif
@@ -42,44 +43,32 @@ uniform float uEscapeRadius; // the bailout, raised to uFarRadius and capped at 
 // away, 0.5 log(r) r / dr over-estimates (0.5 |p| log |p| with no iteration at all)
 #include "fractals/far_field.glsl"
 
-real DE(real3 pos) {
-#ifdef COUNT_DE_EVALUATIONS
-    gDEEvaluations++;
-#endif
-    real rPos = length(pos);
-    if (inFarField(pos)) return rPos - uBoundRadius;
+#include "fractals/mandelbulb_de.glsl"
 
-    real3 z = pos;
-    real dr = 1.0;
-    real r = 0.0;
-    bool escaped = false;
-    for (int i = 0; i < bulbIterations; i++) {
-        r = length(z);
-        if (r > uEscapeRadius) { escaped = true; break; }
-#ifdef COUNT_DE_EVALUATIONS
-        gDEIterations++;
+#if defined(PRECISION_DOUBLE) && defined(SHADOW_FLOAT_TAIL)
+// float DEFloat(vec3): the same DE in float, for the far part of the double build's shadow rays
+// (shadow_march.glsl), where the hit threshold is far above float's rounding
+#undef real
+#undef real2
+#undef real3
+#undef logReal
+#define real float
+#define real2 vec2
+#define real3 vec3
+#define logReal log
+#define DE DEFloat
+#define inFarField inFarFieldFloat
+bool inFarField(vec3 pos) { return length(pos) > uFarRadius; }
+#include "fractals/bulb_power.glsl"
+#include "fractals/mandelbulb_de.glsl"
+#undef DE
+#undef inFarField
+#undef real
+#undef real2
+#undef real3
+#undef logReal
+#define real double
+#define real2 dvec2
+#define real3 dvec3
+#define logReal LOG_DOUBLE_BUILD
 #endif
-#ifdef POWER_INTEGER
-        dr = min(powIntegerMinusOne(r) * bulbPower * dr + 1.0, real(1e30));   // stays finite: no 0 * inf
-        z = bulbPowerInteger(z) + pos;
-#else
-        // polar coordinates; acos's argument clamped (rounding), theta = 0 at r = 0 (origin),
-        // phi = 0 on the polar axis where atan(0, 0) is undefined
-        float theta = r > 0.0 ? acos(clamp(z.z / r, -1.0, 1.0)) : 0.0;
-        float phi = (z.x == 0.0 && z.y == 0.0) ? 0.0 : atan(z.y, z.x);
-        dr = min(pow(r, bulbPower - 1.0) * bulbPower * dr + 1.0, 1e30);   // stays finite: no 0 * inf
-        float zr = pow(r, bulbPower);
-        theta *= bulbPower;
-        phi *= bulbPower;
-        z = zr * vec3(sin(theta) * cos(phi), sin(phi) * sin(theta), cos(theta)) + pos;
-#endif
-    }
-    // An orbit that never escaped: Listing 2.1 would pair |z| from the top of the last pass with
-    // the dr of its end, an estimate too small by about p r^(p-1) (with one iteration it is tiny
-    // everywhere inside the bailout ball); |z| and dr of the same iterate belong together.
-    if (!escaped) r = length(z);
-    // r = 0 only at the origin's orbit (inside the set): a tiny r makes the DE strictly negative,
-    // so the hit test DE < alpha * t holds even at t = 0 (an exact 0 would never stop the ray)
-    r = max(r, real(1e-30));
-    return 0.5 * logReal(r) * r / dr;
-}
