@@ -392,12 +392,12 @@ def test_print_scene_key_prints_a_scene_file_that_renders_the_same_view(open_vie
 
 
 def test_hot_reload_keeps_the_last_good_program_and_uses_the_fixed_one(open_viewer, shader_copy, capsys):
-    """Break de.glsl (an included file): at the next file poll the error names shaders/fractals/mandelbulb.glsl and its line, the
+    """Break the DE (an included file): at the next file poll the error names shaders/fractals/mandelbulb_de.glsl and its line, the
     old programs keep drawing; fix it as a sphere of radius 0.5: the new program draws the sphere."""
     shaders = shader_copy
     viewer = open_viewer(shader_dir=shaders)
     good = shown(viewer)
-    de_glsl = shaders / "fractals" / "mandelbulb.glsl"
+    de_glsl = shaders / "fractals" / "mandelbulb_de.glsl"
     original = de_glsl.read_text()
     anchor = "    real rPos = length(pos);"
     line = original.split("\n").index(anchor) + 1
@@ -406,12 +406,12 @@ def test_hot_reload_keeps_the_last_good_program_and_uses_the_fixed_one(open_view
     rendered = viewer.frames_rendered
     step_until(viewer, lambda: viewer.shader_errors, limit_s=5.0)   # a poll every POLL_INTERVAL_S
     err = capsys.readouterr().err
-    assert re.search(rf"^shaders/fractals/mandelbulb\.glsl:{line}: .*error", err, re.M), err
+    assert re.search(rf"^shaders/fractals/mandelbulb_de\.glsl:{line}: .*error", err, re.M), err
     assert "SHADER ERROR" in viewer.title
     assert viewer.frames_rendered == rendered + 1                # drew again, with the old programs
     assert np.array_equal(shown(viewer).color, good.color)
     press(viewer, glfw.KEY_M)                                    # classic's programs were never built
-    assert not viewer.frame() and f"shaders/fractals/mandelbulb.glsl:{line}:" in capsys.readouterr().err
+    assert not viewer.frame() and f"shaders/fractals/mandelbulb_de.glsl:{line}:" in capsys.readouterr().err
     press(viewer, glfw.KEY_M)
     assert not viewer.frame()                                    # back to what is on screen
 
