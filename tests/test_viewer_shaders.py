@@ -1,5 +1,5 @@
 """Live shader tinkering: `mandelbulb shaders --copy DIR` and `mandelbulb view --shaders DIR`; after an
-edit to fractals/mandelbulb.glsl the navigation's DE is the shader's own (on the GPU), or the title says it is stale."""
+edit to the DE (fractals/mandelbulb_de.glsl) the navigation's DE is the shader's own (on the GPU), or the title says it is stale."""
 
 import imgui_bundle  # noqa: F401  (before glfw: the window and the panel share imgui-bundle's libglfw)
 import glfw
@@ -59,7 +59,7 @@ def test_view_with_a_missing_shader_folder_is_one_line(tmp_path, capsys):
 
 def test_after_an_edit_to_de_glsl_the_navigation_flies_on_the_gpu_de_or_says_it_is_stale(open_viewer,
                                                                                         tmp_path):
-    """A copy made by `shaders --copy`, viewed with --shaders: the CPU mirror serves while fractals/mandelbulb.glsl is
+    """A copy made by `shaders --copy`, viewed with --shaders: the CPU mirror serves while fractals/mandelbulb_de.glsl is
     the shipped one. Edited into a sphere of radius 0.5, the DE at the camera is |eye| - 0.5 (the
     GPU's, float32) and w flies by Eq. 5.3 with it; broken, the title says the DE is stale and the
     mirror stands in; restored, the mirror serves again."""
@@ -69,7 +69,7 @@ def test_after_an_edit_to_de_glsl_the_navigation_flies_on_the_gpu_de_or_says_it_
     assert viewer.de_source == "CPU mirror" and "(GPU)" not in viewer.title
     eye = viewer.nav.eye.copy()
     assert viewer.camera_de() == de(eye)
-    de_glsl = dest / "fractals" / "mandelbulb.glsl"
+    de_glsl = dest / "fractals" / "mandelbulb_de.glsl"
     original = de_glsl.read_text()
     de_glsl.write_text(original.replace(ANCHOR, ANCHOR + "\n    return rPos - 0.5;"))
     step_until(viewer, lambda: viewer.de_source == "GPU")

@@ -63,7 +63,7 @@ class Status:
     @property
     def de_source(self) -> str:
         """Where the navigation's DE comes from: "CPU mirror" (app/model/de.py; fractals/mandelbulb.glsl is the shipped one),
-        "GPU" (fractals/mandelbulb.glsl was edited: the shader's own DE at the point, app/gpu/de_probe.py) or "stale" (it
+        "GPU" (fractals/mandelbulb.glsl or its DE was edited: the shader's own DE at the point, app/gpu/de_probe.py) or "stale" (it
         was edited and its DE does not run on the GPU, so the mirror of the shipped one stands in)."""
         return {"cpu": "CPU mirror", "gpu": "GPU", "stale": "stale"}[self._de_mode]
 
