@@ -83,9 +83,10 @@ def test_relaxed_shadow_rays_are_as_accurate_as_plain_ones(gl_context, name):
     plain, relaxed = frame(gl_context, s), frame(gl_context, s, shadow_omega=OMEGA)
     unshadowed = frame(gl_context, dataclasses.replace(s, shadows=False))
     blocked, facing, decided = reference_shadowed(s, plain.depth, plain.hit)
-    compared = facing & decided
-    assert compared.sum() > 500
     lum = lambda f: f.color[..., :3].sum(axis=-1)[plain.hit]
+    # where the step-count AO blacks a pixel out (a view ray out of steps) no shadow can show
+    compared = facing & decided & (lum(unshadowed) > 0.02)
+    assert compared.sum() > 500
     wrong = {k: ((lum(f) < lum(unshadowed) - 1e-3) != blocked)[compared].mean()
              for k, f in (("plain", plain), ("relaxed", relaxed))}
     assert wrong["relaxed"] <= wrong["plain"] + 0.005, wrong
