@@ -20,8 +20,14 @@ frames) and gives each pass's floor: its longest invocation's evaluations and it
 latency of one DE evaluation that waits for the last (app/gpu/ceiling.py de_latency). No pass can
 finish before its longest march does, however many SMs are idle.
 
-Usage: python bench/lockstep_counts.py OUT.json [SIZE] > OUT.md
+With --refill-model it also gives pass 2's lockstep count as shaders/march_refill.comp would run
+it (a model: each work group's 64 lanes take its rays in order, a free lane the next one, and each
+of its two warps runs until its last lane is done; a ray costs its evaluations, nothing for the
+hand-over), beside the measured counts of the grid pass.
+
+Usage: python bench/lockstep_counts.py OUT.json [SIZE] [--refill-model] > OUT.md
 """
+import heapq
 import math
 import sys
 from pathlib import Path
@@ -52,6 +58,28 @@ def lockstep(counts: np.ndarray, width: int, height: int) -> int:
     return int(warps.sum()) * wx * wy
 
 
+def refill_lockstep(counts: np.ndarray, width: int, height: int, per_group: int | None = None) -> int:
+    """The lockstep evaluations of pass 2 run by march_refill.comp (the model in the docstring), with
+    its rays per work group (refill_split) unless per_group is given."""
+    from app.gpu.renderer import REFILL_GROUP, refill_split
+    wx, wy = WARP
+    grid = np.zeros((math.ceil(height / wy) * wy, math.ceil(width / wx) * wx), np.int64)
+    grid[:height, :width] = counts[:width * height].reshape(height, width)
+    rays = grid.reshape(grid.shape[0] // wy, wy, grid.shape[1] // wx, wx).transpose(0, 2, 1, 3).reshape(-1)
+    per_group = per_group or refill_split(width, height)[1]
+    warp = wx * wy
+    total = 0
+    for start in range(0, len(rays), per_group):
+        lanes = [(0, k) for k in range(REFILL_GROUP)]
+        done = [0] * REFILL_GROUP
+        for cost in rays[start:start + per_group].tolist():
+            t, k = heapq.heappop(lanes)
+            done[k] = t + cost
+            heapq.heappush(lanes, (t + cost, k))
+        total += sum(warp * max(done[w:w + warp]) for w in range(0, REFILL_GROUP, warp))
+    return total
+
+
 def pass_grid(name: str, width: int, height: int, block: int) -> tuple[int, int] | None:
     """The invocation grid of a pass whose slots are numbered row by row; None for one not modelled."""
     if name in ("pass2", "pass3"):
@@ -61,8 +89,10 @@ def pass_grid(name: str, width: int, height: int, block: int) -> tuple[int, int]
     return None
 
 
-def measure(renderer: Renderer, scene, size: int, block: int, latency: dict | None = None) -> dict:
-    """Per pass: DE/px, lockstep DE/px, and with a latency probe the floor (ms) of its longest march."""
+def measure(renderer: Renderer, scene, size: int, block: int, latency: dict | None = None,
+            refill_model: bool = False) -> dict:
+    """Per pass: DE/px, lockstep DE/px, with a latency probe the floor (ms) of its longest march, and
+    with refill_model pass 2's lockstep DE/px under refill."""
     renderer.render(scene)
     pixels = size * size
     out = {}
@@ -75,6 +105,8 @@ def measure(renderer: Renderer, scene, size: int, block: int, latency: dict | No
         if latency is not None:
             chain = latency["per_evaluation_s"] * evaluations + latency["per_iteration_s"] * iterations.astype(np.float64)
             out[name]["floor_ms"] = 1e3 * float(chain.max())
+        if refill_model and name == "pass2":
+            out[name]["refill_lockstep_per_pixel"] = refill_lockstep(evaluations, size, size) / pixels
     out["total"] = {k: sum(v[k] for v in out.values()) for k in ("de_per_pixel", "lockstep_per_pixel")}
     return out
 
@@ -84,8 +116,10 @@ def cell(row: dict, p: str, key: str, fmt: str = ".2f") -> str:
 
 
 def main() -> int:
-    out_path = sys.argv[1]
-    size = int(sys.argv[2]) if len(sys.argv) > 2 else 960
+    args = [a for a in sys.argv[1:] if a != "--refill-model"]
+    refill_model = "--refill-model" in sys.argv
+    out_path = args[0]
+    size = int(args[1]) if len(args) > 1 else 960
     ctx = headless_context(0)
     counting = Renderer(ctx, size, size, count_de_evaluations=True)
     counting.counter.keep_slots = True
@@ -101,15 +135,16 @@ def main() -> int:
     else:
         print("No trusted GPU clock: no times, no floors.\n")
     print("| scene | shadows | method | DE/px | lockstep DE/px | lane use | pass 1 | pass 2 | pass 3 "
-          "| DE ratio | lockstep ratio | GPU ms: pass 1 / 2 / 3 | floor ms: pass 1 / 2 / 3 | GPU ms ratio |")
-    print("|---" * 14 + "|")
+          "| DE ratio | lockstep ratio | GPU ms: pass 1 / 2 / 3 | floor ms: pass 1 / 2 / 3 | GPU ms ratio "
+          "| pass 2 lockstep with refill (model) |")
+    print("|---" * 15 + "|")
     out = {"size": size, "warp": WARP[0] * WARP[1], "gpu": describe(ctx), "latency": latency, "rows": {}}
     for name in ("front", "broccolis", "cave", "back"):
         for shadows in (False, True):
             base = None
             for method in (classic, accel3):
                 scene = configure(load_scene(name), method, shadows, size, size)
-                row = measure(counting, scene, size, scene.params.block, latency)
+                row = measure(counting, scene, size, scene.params.block, latency, refill_model)
                 timing = time_frames(ctx, timed, scene, frames=10, warmup=3) if latency else None
                 if timing and timing["ms_source"] == "gpu":
                     row["gpu_ms"] = timing["ms"]["median"]
@@ -125,7 +160,8 @@ def main() -> int:
                       f"| {t['lockstep_per_pixel']:.2f} | {t['de_per_pixel'] / t['lockstep_per_pixel']:.2f} "
                       + "".join(f"| {cell(row, p, 'de_per_pixel')} / {cell(row, p, 'lockstep_per_pixel')} " for p in PASSES)
                       + f"| {t['de_per_pixel'] / base['total']['de_per_pixel']:.2f}x "
-                      f"| {t['lockstep_per_pixel'] / base['total']['lockstep_per_pixel']:.2f}x | {ms} | {floor} | {ratio} |",
+                      f"| {t['lockstep_per_pixel'] / base['total']['lockstep_per_pixel']:.2f}x | {ms} | {floor} | {ratio} "
+                      f"| {cell(row, 'pass2', 'refill_lockstep_per_pixel')} |",
                       flush=True)
     counting.release()
     timed.release()

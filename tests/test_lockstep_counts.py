@@ -51,3 +51,18 @@ def test_slots_add_up_to_the_counts_and_lockstep_bounds_them(gl_context):
         assert row["pass2"]["floor_ms"] >= 1e-3 * row["pass2"]["de_per_pixel"]   # the longest march, not the mean
     finally:
         r.release()
+
+
+def test_refill_model_hands_a_free_lane_the_next_ray():
+    """A 16 x 16 image as one group of 64 lanes with 4 rays each, ray 0 of cost 100, the rest 1. The
+    grid's 8 warps: the slow one runs 100 steps, the others 1. With refill the first 64 rays go to
+    lanes 0..63, and the 192 others to whichever lane is free first (ties by lane): lanes 1..63 take
+    three rounds of 63 and lanes 1, 2, 3 the last three, so warp 0 runs 100 steps (lane 0) and warp 1
+    4."""
+    from lockstep_counts import refill_lockstep
+    counts = np.ones(16 * 16, np.uint32)
+    counts[0] = 100
+    assert lockstep(counts, 16, 16) == 32 * 100 + 7 * 32
+    assert refill_lockstep(counts, 16, 16, per_group=256) == 32 * 100 + 32 * 4
+    uniform = np.full(16 * 16, 3, np.uint32)
+    assert refill_lockstep(uniform, 16, 16, per_group=256) == lockstep(uniform, 16, 16)   # nothing to balance
