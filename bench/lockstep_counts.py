@@ -21,7 +21,7 @@ latency of one DE evaluation that waits for the last (app/gpu/ceiling.py de_late
 finish before its longest march does, however many SMs are idle.
 
 With --refill-model it also gives pass 2's lockstep count as shaders/march_refill.comp would run
-it (a model: each work group's 64 lanes take its rays in order, a free lane the next one, and each
+it (a model: each work group's lanes take its first 64 rays, then a free lane the next one, and each
 of its two warps runs until its last lane is done; a ray costs its evaluations, nothing for the
 hand-over), beside the measured counts of the grid pass.
 
@@ -70,9 +70,11 @@ def refill_lockstep(counts: np.ndarray, width: int, height: int, per_group: int 
     warp = wx * wy
     total = 0
     for start in range(0, len(rays), per_group):
-        lanes = [(0, k) for k in range(REFILL_GROUP)]
-        done = [0] * REFILL_GROUP
-        for cost in rays[start:start + per_group].tolist():
+        group = rays[start:start + per_group].tolist()
+        done = group[:REFILL_GROUP] + [0] * (REFILL_GROUP - len(group[:REFILL_GROUP]))   # lane k's first ray: k
+        lanes = [(t, k) for k, t in enumerate(done)]
+        heapq.heapify(lanes)
+        for cost in group[REFILL_GROUP:]:
             t, k = heapq.heappop(lanes)
             done[k] = t + cost
             heapq.heappush(lanes, (t + cost, k))

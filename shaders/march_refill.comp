@@ -8,6 +8,9 @@
 // the tile in row order, so a warp starts on neighbouring pixels. Every ray takes the same steps,
 // in the same order, as in march_pass.comp: the image is the same.
 // Not for HIT_REFINE or MARCH_RELAXATION (app/gpu/pass_programs.py keeps march_pass.comp then).
+#if defined(HIT_REFINE) || defined(MARCH_RELAXATION)
+#error march_refill.comp has the plain step rule and no hit refinement: use march_pass.comp
+#endif
 
 #include "camera.glsl"
 #include "fractal.glsl"

@@ -2,7 +2,7 @@
 // returns with t past it, which shade.glsl's bundle jumps rely on), steps of omega x DE while
 // consecutive balls overlap (Keinert et al. 2014); at a gap the evaluation is dropped and a plain
 // step taken from the last accepted point, after which omega is tried again.
-// Requires: march.glsl. Float builds only.
+// Requires: march.glsl. The over-relaxed steps are for float builds only.
 // A double build with SHADOW_FLOAT_TAIL (ulps) marches in double only while the hit threshold
 // alpha t is within SHADOW_FLOAT_TAIL float ulps of |origin|, then in float with DEFloat
 // (fractals/mandelbulb.glsl): past that point a float position's rounding, an ulp of |origin|, is
