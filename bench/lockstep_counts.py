@@ -20,10 +20,13 @@ frames) and gives each pass's floor: its longest invocation's evaluations and it
 latency of one DE evaluation that waits for the last (app/gpu/ceiling.py de_latency). No pass can
 finish before its longest march does, however many SMs are idle.
 
-With --refill-model it also gives pass 2's lockstep count as shaders/march_refill.comp would run
-it (a model: each work group's lanes take its first 64 rays, then a free lane the next one, and each
-of its two warps runs until its last lane is done; a ray costs its evaluations, nothing for the
-hand-over), beside the measured counts of the grid pass.
+With --refill-model it also gives pass 2's lockstep count under refill: lanes that take the next ray
+of their work group as soon as theirs ends (a model: each group of REFILL_GROUP lanes owns a run of
+8 x 4 pixel blocks, about rays / REFILL_LANES per lane; its lanes take its first rays, then a free
+lane the next one, and each of its two warps runs until its last lane is done; a ray costs its
+evaluations, nothing for the hand-over). A shader that did this was measured 1.4-2.9x slower than
+the grid pass on an H200 (docs/march-variants.md), so the model is an upper bound on what refill
+can give.
 
 Usage: python bench/lockstep_counts.py OUT.json [SIZE] [--refill-model] > OUT.md
 """
@@ -45,6 +48,15 @@ from app.gpu.renderer import Renderer  # noqa: E402
 from app.model.params import load_scene  # noqa: E402
 
 WARP = (8, 4)   # 32 invocations of an 8-wide work group, numbered x fastest
+REFILL_GROUP = 64       # the refill model's lanes per work group
+REFILL_LANES = 1 << 17  # and about how many lanes a dispatch has
+
+
+def refill_split(width: int, height: int) -> tuple[int, int]:
+    """(rays, rays per work group) of the refill model: rays are the image's 8 x 4 blocks of 32
+    pixels; each group takes a multiple of REFILL_GROUP, at least one ray per lane."""
+    rays = math.ceil(width / 8) * math.ceil(height / 4) * 32
+    return rays, REFILL_GROUP * max(1, rays // REFILL_LANES)
 PASSES = ("pass1", "pass2", "pass3")
 
 
@@ -59,9 +71,8 @@ def lockstep(counts: np.ndarray, width: int, height: int) -> int:
 
 
 def refill_lockstep(counts: np.ndarray, width: int, height: int, per_group: int | None = None) -> int:
-    """The lockstep evaluations of pass 2 run by march_refill.comp (the model in the docstring), with
-    its rays per work group (refill_split) unless per_group is given."""
-    from app.gpu.renderer import REFILL_GROUP, refill_split
+    """The lockstep evaluations of pass 2 under refill (the model in the docstring), with
+    refill_split's rays per work group unless per_group is given."""
     wx, wy = WARP
     grid = np.zeros((math.ceil(height / wy) * wy, math.ceil(width / wx) * wx), np.int64)
     grid[:height, :width] = counts[:width * height].reshape(height, width)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # One call's GPU measurements for the README's bench table, in priority order, each under its own
-# time cap (about 570 s in all; packed after every step, so a call cut short keeps what finished):
+# time cap (about 495 s in all; packed after every step, so a call cut short keeps what finished):
 #   1. 960 x 960: classic and accel3 x fragment and compute passes x trig-free and trig DE, shadows
 #      on and off, with the ceiling probe (the table of issue 10's targets);
 #   2. 3840 x 2160 with shadows: classic and accel3 x plain, bundled and over-relaxed shadow rays;
@@ -8,11 +8,10 @@
 #   4. double against float at the front view, 960 x 960 with shadows;
 #   5. DE evaluations in lockstep (warps of 32) per pass, GPU ms per pass and each pass's floor
 #      (its longest march at one DE evaluation's latency), 960 x 960 (bench/lockstep_counts.py);
-#   6. pass 2 with and without refill, 960 x 960 and 3840 x 2160 (bench/refill_gpu.py);
-#   7. double shadow rays with and without their float tail, against float (bench/double_gpu.py tail);
-#   8. 960 x 960, compute, shadows on: plain, riding, bundled and over-relaxed shadow rays, classic and accel3;
-#   9. where riding, bundled and over-relaxed shadow rays change the image (darker / lighter pixels), 960 x 960;
-#   10. the deep zooms at 3840 x 2160 without shadows, and at 960 x 960 with.
+#   6. double shadow rays with and without their float tail, against float (bench/double_gpu.py tail);
+#   7. 960 x 960, compute, shadows on: plain, riding, bundled and over-relaxed shadow rays, classic and accel3;
+#   8. where riding, bundled and over-relaxed shadow rays change the image (darker / lighter pixels), 960 x 960;
+#   9. the deep zooms at 3840 x 2160 without shadows, and at 960 x 960 with.
 # Usage: bench/run_gpu_session3.sh WORK_DIR PACK.tgz. SMALL=1 runs the same steps at tiny sizes
 # (a check of the script itself on llvmpipe).
 set -uo pipefail
@@ -34,7 +33,6 @@ for p in float double; do
     --no-flip --no-ceiling --out "$out/front-$p-960.json" > "$out/front-$p-960.md" 2>> "$log"
 done
 cap 45 python3 bench/lockstep_counts.py "$out/lockstep-960.json" $m > "$out/lockstep-960.md" 2>> "$log"
-cap 75 python3 bench/refill_gpu.py "$out/refill.json" $m $f > "$out/refill.md" 2>> "$log"
 cap 50 python3 bench/double_gpu.py "$out/double" --size $m --big ${w4}x${h4} --frames $f --steps tail > /dev/null 2>> "$log"
 cap 45 $b --width $m --height $m --scenes $scenes --methods classic,accel3 --passes compute --shadows on \
   --shadow-rays plain,riding,bundles,relaxed --no-flip --no-ceiling --out "$out/shadow-rays-960.json" > "$out/shadow-rays-960.md" 2>> "$log"

@@ -53,6 +53,12 @@ def test_slots_add_up_to_the_counts_and_lockstep_bounds_them(gl_context):
         r.release()
 
 
+def test_refill_split():
+    from lockstep_counts import refill_split
+    assert refill_split(960, 960) == (960 * 960, 64 * 7)
+    assert refill_split(37, 23) == (5 * 6 * 32, 64)      # 5 x 6 blocks of 8 x 4; a ray per lane
+
+
 def test_refill_model_hands_a_free_lane_the_next_ray():
     """A 16 x 16 image as one group of 64 lanes with 4 rays each, ray 0 of cost 100, the rest 1. The
     grid's 8 warps: the slow one runs 100 steps, the others 1. With refill the first 64 rays go to

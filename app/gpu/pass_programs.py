@@ -60,11 +60,7 @@ class PassPrograms:
                  **look_defines(look_of(scene), scene.shadows)}   # app/model/look.py: trap colour, soft shadow, sRGB
         if self.passes == "compute":
             group = {"WORK_GROUP_X": PIXEL_WORK_GROUP[0], "WORK_GROUP_Y": PIXEL_WORK_GROUP[1]}
-            # march_refill.comp has the plain step rule (a double build's, too) and no hit refinement
-            plain_steps = self.relaxation == "none" or self.precision != "float"
-            refill = self.refill and plain_steps and not ray_end.get("HIT_REFINE")
-            out["pass2"] = (self.program({"compute_shader": "march_refill.comp"}, march) if refill else
-                            self.program({"compute_shader": "march_pass.comp"}, {**march, **group}))
+            out["pass2"] = self.program({"compute_shader": "march_pass.comp"}, {**march, **group})
             pass3 = self.program({"compute_shader": "shade_pass.comp"}, {**shade, **group})
         else:
             out["pass2"] = self.program({"vertex_shader": "fullscreen.vert", "fragment_shader": "march_pass.frag"},

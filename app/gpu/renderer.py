@@ -43,21 +43,6 @@ log = logging.getLogger(__name__)
 
 #: Tiles are multiples of 15 pixels (3 and 5 divide it) so acceleration blocks never straddle tiles.
 DEFAULT_TILE = (1920, 1080)
-
-#: shaders/march_refill.comp: lanes per work group, and about how many lanes a dispatch should have
-#: (an H100 holds 132 x 2048 invocations at full occupancy; fewer lanes take more rays each, and the
-#: more rays a lane takes, the less its warp waits for the slowest)
-REFILL_GROUP = 64
-REFILL_LANES = 1 << 17
-
-
-def refill_split(width: int, height: int) -> tuple[int, int]:
-    """(rays, rays per work group) of march_refill.comp for a tile: rays are the tile's 8 x 4
-    blocks of 32 pixels; each group takes a multiple of 64, at least one per lane, about
-    rays / REFILL_LANES per lane."""
-    rays = math.ceil(width / 8) * math.ceil(height / 4) * 32
-    per_lane = max(1, rays // REFILL_LANES)
-    return rays, REFILL_GROUP * per_lane
 #: how passes 2 and 3 run: full-screen fragment passes (the thesis' design) or compute passes
 PASS_TYPES = ("fragment", "compute")
 
@@ -68,7 +53,7 @@ class Renderer(PassPrograms):
                  tile: tuple[int, int] = DEFAULT_TILE, extra_defines: dict | None = None,
                  passes: str = "compute", de: str = "auto", fixed_iterations: bool = True,
                  accelerate_shadows: bool = False, relaxation: str = "none", precision: str = "float",
-                 shadow_bundles: bool = False, shadow_omega: float | None = None, refill: bool = False):
+                 shadow_bundles: bool = False, shadow_omega: float | None = None):
         """extra_defines go into every program (e.g. DISABLE_BOUNDING_SKIP for a benchmark);
         passes is one of PASS_TYPES, de one of DE_KINDS; accelerate_shadows adds the shadow
         riding pass (shaders/shadow_accel.comp) where a scene has shadows; relaxation is one of
@@ -77,9 +62,7 @@ class Renderer(PassPrograms):
         between renders); shadow_bundles adds the shadow-bundle pass (shaders/shadow_bundle.comp,
         docs/shadow-bundles.md) where a scene has shadows; shadow_omega over-relaxes the hard shadow
         rays' steps by that factor (shaders/shadow_march.glsl, docs/shadow-relaxation.md; float
-        builds; None: plain steps); refill runs compute pass 2 in lanes that take a new ray as soon
-        as theirs ends (shaders/march_refill.comp; the same image; plain step rule, no hit
-        refinement: otherwise march_pass.comp)."""
+        builds; None: plain steps)."""
         if passes not in PASS_TYPES:
             raise ValueError(f"passes must be one of {PASS_TYPES}, got {passes!r}")
         if de not in DE_KINDS:
@@ -95,7 +78,6 @@ class Renderer(PassPrograms):
         if shadow_omega is not None and not 1.0 <= shadow_omega < 2.0:
             raise ValueError(f"shadow_omega must be in [1, 2), got {shadow_omega!r}")
         self.shadow_omega = shadow_omega
-        self.refill = refill
         self.relaxation = check_relaxation(relaxation)
         self.precision = precision
         self._shadow_riding = self._bundles = None
@@ -145,7 +127,7 @@ class Renderer(PassPrograms):
                         tile=self.tile, extra_defines=self.extra_defines, passes=self.passes, de=self.de_kind,
                         fixed_iterations=self.fixed_iterations, accelerate_shadows=self.accelerate_shadows,
                         relaxation=self.relaxation, precision=self.precision, shadow_bundles=self.shadow_bundles,
-                        shadow_omega=self.shadow_omega, refill=self.refill)
+                        shadow_omega=self.shadow_omega)
         twin._programs, twin._owns_programs = self._programs, False
         return twin
 
@@ -330,11 +312,6 @@ class Renderer(PassPrograms):
                 self.color_texture.bind_to_image(1, read=False, write=True)
             self._set(prog.glo, "uTileOrigin", (x0, y0))
             self._set(prog.glo, "uTileEnd", (x1, y1))
-            if "uRaysPerGroup" in prog.glo:      # march_refill.comp: work groups of 64 lanes
-                rays, per_group = refill_split(x1 - x0, y1 - y0)
-                self._set(prog.glo, "uRaysPerGroup", per_group)
-                prog.glo.run(math.ceil(rays / per_group))
-                return
             prog.glo.run(math.ceil((x1 - x0) / PIXEL_WORK_GROUP[0]), math.ceil((y1 - y0) / PIXEL_WORK_GROUP[1]))
             return
         fbo = self.march_fbo if name == "pass2" else self.color_fbo
