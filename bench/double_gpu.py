@@ -34,20 +34,25 @@ from app.gpu.renderer import Renderer  # noqa: E402
 VIEWS = ("front", *zoom.ZOOM_DEPTHS)
 
 
-def views(width: int, height: int, method: str, block: int = 3):
-    for name in VIEWS:
+def views(width: int, height: int, method: str, block: int = 3, names=VIEWS):
+    for name in names:
         s = load_scene(name)
         yield dataclasses.replace(s, width=width, height=height, method=method, shadows=True,
                                   params=dataclasses.replace(s.params, block=block))
 
 
+def median_of_blocks(blocks: list[dict]) -> float:
+    """The median of time_alternately's per-block medians (the upper one of an even count)."""
+    ms = sorted(b["ms"]["median"] for b in blocks)
+    return ms[len(ms) // 2]
+
+
 def measure_pair(ctx, renderers, scene, frames: int, warmup: int, rounds: int = 2) -> dict:
     """float and double alternately, `rounds` blocks of frames each; medians over all blocks."""
     out = time_alternately(ctx, renderers, scene, frames, warmup, rounds)
-    samples = {p: [t["ms"]["median"] for t in out[p]] for p in renderers}
     result = {}
     for precision in renderers:
-        ms = sorted(samples[precision])[len(samples[precision]) // 2]
+        ms = median_of_blocks(out[precision])
         result[precision] = {"ms_median": ms, "fps": 1000.0 / ms if ms else None,
                              "blocks": out[precision], "clock": out[precision][0].get("ms_source")}
     if result["float"]["ms_median"] and result["double"]["ms_median"]:
@@ -115,14 +120,11 @@ def main(argv=None) -> int:
             builds = {**renderers, "all-double": Renderer(ctx, args.size, args.size, passes="compute", precision="double",
                                                           extra_defines={"SHADOW_FLOAT_TAIL": None})}
             for w, h in ((args.size, args.size), big):
-                for name in ("front", "broccolis", "cave"):
-                    s = load_scene(name)
-                    scene = dataclasses.replace(s, width=w, height=h, method="accel", shadows=True,
-                                                params=dataclasses.replace(s.params, block=3))
+                for scene in views(w, h, "accel", names=("front", "broccolis", "cave")):
                     timed = time_alternately(ctx, builds, scene, max(4, args.frames // 2), args.warmup)
-                    ms = {k: sorted(t["ms"]["median"] for t in v)[len(v) // 2] for k, v in timed.items()}
-                    rows.append({"view": name, "size": [w, h], "ms": ms, "blocks": timed})
-                    lines.append(f"| {name} | {w} x {h} | {ms['float']:.3f} | {ms['double']:.3f} | {ms['all-double']:.3f} "
+                    ms = {k: median_of_blocks(v) for k, v in timed.items()}
+                    rows.append({"view": scene.name, "size": [w, h], "ms": ms, "blocks": timed})
+                    lines.append(f"| {scene.name} | {w} x {h} | {ms['float']:.3f} | {ms['double']:.3f} | {ms['all-double']:.3f} "
                                  f"| {ms['double'] / ms['float']:.2f} | {ms['all-double'] / ms['float']:.2f} |")
                     print(lines[-1], flush=True)
                     save()

@@ -57,28 +57,34 @@ def refill_split(width: int, height: int) -> tuple[int, int]:
     pixels; each group takes a multiple of REFILL_GROUP, at least one ray per lane."""
     rays = math.ceil(width / 8) * math.ceil(height / 4) * 32
     return rays, REFILL_GROUP * max(1, rays // REFILL_LANES)
+
+
 PASSES = ("pass1", "pass2", "pass3")
+
+
+def warp_blocks(counts: np.ndarray, width: int, height: int) -> np.ndarray:
+    """One count per invocation of a width x height grid as (block row, block column, warp lanes):
+    the grid padded with zeros to whole 8 x 4 warps, each warp's 32 counts in lane order."""
+    wx, wy = WARP
+    grid = np.zeros((math.ceil(height / wy) * wy, math.ceil(width / wx) * wx), np.int64)
+    grid[:height, :width] = counts[:width * height].reshape(height, width)
+    return grid.reshape(grid.shape[0] // wy, wy, grid.shape[1] // wx, wx).transpose(0, 2, 1, 3).reshape(
+        grid.shape[0] // wy, grid.shape[1] // wx, wx * wy)
 
 
 def lockstep(counts: np.ndarray, width: int, height: int) -> int:
     """Sum over warps of (lanes per warp) x (the warp's most evaluations), for one count per
     invocation of a width x height grid (lanes outside the grid count 0 but occupy their warp)."""
-    wx, wy = WARP
-    grid = np.zeros((math.ceil(height / wy) * wy, math.ceil(width / wx) * wx), np.int64)
-    grid[:height, :width] = counts[:width * height].reshape(height, width)
-    warps = grid.reshape(grid.shape[0] // wy, wy, grid.shape[1] // wx, wx).max(axis=(1, 3))
-    return int(warps.sum()) * wx * wy
+    warps = warp_blocks(counts, width, height)
+    return int(warps.max(axis=2).sum()) * warps.shape[2]
 
 
 def refill_lockstep(counts: np.ndarray, width: int, height: int, per_group: int | None = None) -> int:
     """The lockstep evaluations of pass 2 under refill (the model in the docstring), with
     refill_split's rays per work group unless per_group is given."""
-    wx, wy = WARP
-    grid = np.zeros((math.ceil(height / wy) * wy, math.ceil(width / wx) * wx), np.int64)
-    grid[:height, :width] = counts[:width * height].reshape(height, width)
-    rays = grid.reshape(grid.shape[0] // wy, wy, grid.shape[1] // wx, wx).transpose(0, 2, 1, 3).reshape(-1)
+    rays = warp_blocks(counts, width, height).reshape(-1)      # the rays in 8 x 4 blocks, row by row
     per_group = per_group or refill_split(width, height)[1]
-    warp = wx * wy
+    warp = WARP[0] * WARP[1]
     total = 0
     for start in range(0, len(rays), per_group):
         group = rays[start:start + per_group].tolist()

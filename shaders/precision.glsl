@@ -2,7 +2,7 @@
 // Default: float32. PRECISION_DOUBLE: world positions (the eye, hit points, shadow-ray origins), the
 // march's ray parameter t, the DE and the normal's finite differences in double; directions,
 // shading and the riding test stay float (their quantities are relative to t: float keeps them).
-// Provides: real, real2, real3, REAL_EPSILON (the type's machine epsilon, for offsets of a few ulps),
+// Provides: real, real2, real3, FLOAT_EPSILON, REAL_EPSILON (the type's machine epsilon, for offsets of a few ulps),
 // rayReal (the march's ray parameter t), NORMAL_EPSILON (the normal offset's floor, in ulps),
 // SHADOW_ORIGIN(p) (a shadow ray's origin).
 // Measurement builds only (bench/double_choices.py): each of FLOAT_RAY_PARAMETER, FLOAT_LOG,
@@ -10,6 +10,7 @@
 
 #ifndef PRECISION_GLSL
 #define PRECISION_GLSL
+#define FLOAT_EPSILON 1.2e-7   // float32's machine epsilon
 #ifdef PRECISION_DOUBLE
 #define real double
 #define real2 dvec2
@@ -19,7 +20,7 @@
 #define real float
 #define real2 vec2
 #define real3 vec3
-#define REAL_EPSILON 1.2e-7
+#define REAL_EPSILON FLOAT_EPSILON
 #endif
 
 #if defined(PRECISION_DOUBLE) && !defined(FLOAT_RAY_PARAMETER)
@@ -28,7 +29,7 @@
 #define rayReal float
 #endif
 #ifdef FLOAT_NORMAL_OFFSET
-#define NORMAL_EPSILON 1.2e-7
+#define NORMAL_EPSILON FLOAT_EPSILON
 #else
 #define NORMAL_EPSILON REAL_EPSILON
 #endif

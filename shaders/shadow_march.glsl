@@ -49,7 +49,7 @@ bool marchShadow(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps,
     }
     return false;
 #elif defined(PRECISION_DOUBLE) && defined(SHADOW_FLOAT_TAIL)
-    float tFloat = float(SHADOW_FLOAT_TAIL) * 1.2e-7 * max(1.0, float(length(origin))) / alpha;
+    float tFloat = float(SHADOW_FLOAT_TAIL) * FLOAT_EPSILON * max(1.0, float(length(origin))) / alpha;
     if (t < tFloat) {
         if (march(origin, dir, min(tEnd, tFloat), alpha, maxSteps, t, steps, d)) return true;
         if (steps >= maxSteps || t > tEnd) return false;   // out of steps, or left (t past tEnd)

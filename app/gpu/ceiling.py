@@ -50,23 +50,11 @@ def de_throughput(ctx, scene: Scene, *, de_kind: str = "auto", repeats: int = 5,
     try:
         for kind in KINDS:
             prog = _program(ctx, scene, de_kind, kind, samples, shader_dir, counting=False)
-            prog.run(*grid)      # warm-up
-            ctx.finish()
-            times, walls = [], []
-            for _ in range(repeats):
-                started = time.perf_counter()
-                timer.begin_frame()
-                timer.begin(kind)
-                prog.run(*grid)
-                timer.end()
-                timer.end_frame()
-                ctx.finish()
-                walls.append(time.perf_counter() - started)
-                times.append(timer.wait()[kind] / 1e3)
+            readings = _timed_runs(ctx, timer, prog, grid, repeats)
             prog.release()
-            trusted = [t for t, w in zip(times, walls) if trusted_reading(1e3 * t, 1e3 * w)]
-            out[kind] = invocations * samples / min(trusted) if trusted else None
-            out[kind + "_wall"] = invocations * samples / min(walls)
+            trusted = [gpu for gpu, wall in readings if trusted_reading(gpu, wall)]
+            out[kind] = 1e3 * invocations * samples / min(trusted) if trusted else None
+            out[kind + "_wall"] = 1e3 * invocations * samples / min(wall for _, wall in readings)
             counting = _program(ctx, scene, de_kind, kind, samples, shader_dir, counting=True)
             counting.run(*grid)
             iterations = float(np.frombuffer(buf.read(), "f4").sum(dtype=np.float64))
@@ -104,23 +92,10 @@ def de_latency(ctx, scene: Scene, *, de_kind: str = "auto", repeats: int = 5, ch
         for kind in ("saturated", "escaping"):
             defines = {**de_defines(scene, de_kind), "CHAIN": chain, "SATURATED": kind == "saturated"}
             prog = _compiled(ctx, scene, "de_latency.comp", defines, shader_dir)
-            prog.run(1)      # warm-up
-            ctx.finish()
-            seconds = []
-            for _ in range(repeats):
-                started = time.perf_counter()
-                timer.begin_frame()
-                timer.begin(kind)
-                prog.run(1)
-                timer.end()
-                timer.end_frame()
-                ctx.finish()
-                wall_ms, gpu_ms = 1e3 * (time.perf_counter() - started), timer.wait()[kind]
-                if clock == "wall":
-                    seconds.append(wall_ms / 1e3 / chain)
-                elif trusted_reading(gpu_ms, wall_ms):
-                    seconds.append(gpu_ms / 1e3 / chain)
+            readings = _timed_runs(ctx, timer, prog, (1, 1), repeats)
             prog.release()
+            seconds = [(wall if clock == "wall" else gpu) / 1e3 / chain for gpu, wall in readings
+                       if clock == "wall" or trusted_reading(gpu, wall)]
             counting = _compiled(ctx, scene, "de_latency.comp", {**defines, "COUNT_DE_EVALUATIONS": True}, shader_dir)
             counting.run(1)
             out[kind + "_iterations"] = float(np.frombuffer(buf.read(), "f4").max()) / chain
@@ -135,6 +110,25 @@ def de_latency(ctx, scene: Scene, *, de_kind: str = "auto", repeats: int = 5, ch
     out["per_iteration_s"] = (out["saturated_s"] - out["escaping_s"]) / di
     out["per_evaluation_s"] = out["escaping_s"] - out["per_iteration_s"] * out["escaping_iterations"]
     return out
+
+
+def _timed_runs(ctx, timer: PassTimer, prog, grid: tuple[int, int], repeats: int) -> list[tuple[float, float]]:
+    """(GPU ms, wall ms) of `repeats` dispatches of prog over `grid` work groups, after one warm-up,
+    each finished before the wall clock stops."""
+    prog.run(*grid)
+    ctx.finish()
+    readings = []
+    for _ in range(repeats):
+        started = time.perf_counter()
+        timer.begin_frame()
+        timer.begin("probe")
+        prog.run(*grid)
+        timer.end()
+        timer.end_frame()
+        ctx.finish()
+        wall_ms = 1e3 * (time.perf_counter() - started)
+        readings.append((timer.wait()["probe"], wall_ms))
+    return readings
 
 
 def _grid(groups: int) -> tuple[int, int]:
