@@ -5,7 +5,9 @@ The skips (app/analysis/bench/cli.py SKIPS) and the benchmark-only defines that 
   that miss the ball of the hit region (shaders/march.glsl hitRegionRadius, docs/de-far-field.md)
   cost no DE evaluation, and marches end where they leave it;
 - no shadow ray for surfaces facing away from light 1 (DISABLE_SHADOW_SKIP);
-- no shadow ray for missed pixels (DISABLE_MISS_SKIP).
+- no shadow ray for missed pixels (DISABLE_MISS_SKIP);
+- no normal and no shadow ray where the step-count AO is 0, on hits whose view ray used every step
+  (DISABLE_BLACK_SKIP).
 
 Swept: camera 1e-3 .. 1000 units from a surface point of the front view (and from the bulb's centre
 at 1000 units), fields of view 0.5 .. 120 degrees, alpha 1e-6 .. 0.1, shadow alpha 0.05 and 0.5,
@@ -27,7 +29,7 @@ from app.analysis.precision import FRONT_CENTRE_SURFACE
 from app.gpu.renderer import Renderer
 
 SIZE = 16
-SKIPS = ("DISABLE_BOUNDING_SKIP", "DISABLE_SHADOW_SKIP", "DISABLE_MISS_SKIP")
+SKIPS = ("DISABLE_BOUNDING_SKIP", "DISABLE_SHADOW_SKIP", "DISABLE_MISS_SKIP", "DISABLE_BLACK_SKIP")
 METHODS = (("classic", 3), ("accel", 3), ("accel", 5))
 
 

@@ -6,6 +6,8 @@ SKIPS = (
     ("bounding_sphere", "rays outside the bounding sphere cost no DE evaluation", "DISABLE_BOUNDING_SKIP"),
     ("shadow_back_facing", "no shadow ray for surfaces facing away from light 1", "DISABLE_SHADOW_SKIP"),
     ("shadow_missed_pixels", "no shadow ray for missed pixels", "DISABLE_MISS_SKIP"),
+    ("black_pixels", "no normal and no shadow ray where the step-count AO is 0 (the view ray used every step)",
+     "DISABLE_BLACK_SKIP"),
     ("counters_compiled_out", "features that are off are compiled out (here: the DE counters)",
      "COUNT_DE_EVALUATIONS"),
 )
