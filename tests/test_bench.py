@@ -135,7 +135,8 @@ def test_bench_table_end_to_end(tmp_path, capsys):
         assert c["error_vs_reference"]["flip"] is not None
         assert (c["error_vs_classic"] is None) == (c["method"] == "classic")
     skips = {s["skip"]: s for s in data["skips"]}
-    assert set(skips) == {"bounding_sphere", "shadow_back_facing", "shadow_missed_pixels", "counters_compiled_out"}
+    assert set(skips) == {"bounding_sphere", "shadow_back_facing", "shadow_missed_pixels", "black_pixels",
+                          "counters_compiled_out"}
     for name in ("bounding_sphere", "shadow_missed_pixels", "shadow_back_facing"):
         assert skips[name]["without_de_per_pixel"]["total"] > skips[name]["with_de_per_pixel"]["total"], name
         assert skips[name]["same_image"], name
