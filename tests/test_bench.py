@@ -306,6 +306,28 @@ def test_ceiling_probe_counts_evaluations_and_iterations_per_second(gl_context):
     assert 0 < rates["coherent_iterations_per_evaluation"] <= p.iterations
 
 
+def test_ceiling_probe_in_double_runs_the_double_build(gl_context):
+    """The double render's ceiling: the probe's DE in double iterates as the float one does (the same
+    orbits, all iterations on the saturated points, the divergent points' count within 0.3 % of the
+    float64 count above), and the bench keys it apart from float's."""
+    from app.analysis.bench.table import ceiling_key
+    from app.gpu.ceiling import de_throughput
+    from app.model.params import ParameterError
+    from app.model.de import radii
+    from app.model.params import load_scene
+    scene = load_scene("front")
+    p = scene.params
+    rates = de_throughput(gl_context, scene, precision="double", invocations=1 << 12, samples=2, repeats=1)
+    assert rates["saturated_iterations_per_evaluation"] == p.iterations
+    r = radii(p.power, p.bailout)
+    expected = _iterations(_probe_points(1 << 12, 2), p.power, p.iterations, r["uEscapeRadius"], r["uFarRadius"])
+    assert rates["divergent_iterations_per_evaluation"] == pytest.approx(expected.mean(), rel=0.003)
+    assert ceiling_key("auto", "double") != ceiling_key("auto", "float") == "auto"
+    # the trig DE has no double build (measure_ceiling leaves it out)
+    with pytest.raises(ParameterError):
+        de_throughput(gl_context, scene, de_kind="trig", precision="double", invocations=64, samples=1, repeats=1)
+
+
 def test_latency_probe_chains_full_and_escaping_evaluations(gl_context):
     """The latency probe's two chains: every saturated evaluation runs all its iterations, the
     escaping points take as many as a float64 count of their orbits (no shared code) says, and the

@@ -21,6 +21,7 @@ import numpy as np
 from app.model import fractals
 from app.model.parameters import uniform_values
 from app.model.params import Scene
+from app.gpu.precision_choice import precision_defines
 from app.gpu.specialisation import de_defines
 from app.gpu.shaders import SHADER_DIR, load
 from app.gpu.frame_timing import trusted_reading
@@ -34,14 +35,15 @@ SAMPLES = 16
 KINDS = ("coherent", "divergent", "saturated")
 
 
-def de_throughput(ctx, scene: Scene, *, de_kind: str = "auto", repeats: int = 5,
+def de_throughput(ctx, scene: Scene, *, de_kind: str = "auto", precision: str = "float", repeats: int = 5,
                   invocations: int = INVOCATIONS, samples: int = SAMPLES, shader_dir=SHADER_DIR) -> dict:
     """{KIND: DE/s} per KINDS from GPU timer queries (None where the driver's timer reads nothing
     trustworthy, as llvmpipe's does for compute), and the same from wall time (`KIND_wall`: each
     dispatch finished before the clock stops), the best of `repeats` dispatches; `KIND_iterations`:
     iterations of the fractal's map per second (a separate counting dispatch counts them);
     `ceiling_iterations` and `ceiling_kind`: the most iterations per second of the kinds and which
-    kind gave it, the ceiling a frame's own iteration rate compares with."""
+    kind gave it, the ceiling a frame's own iteration rate compares with. `precision`: the DE build
+    of a float or a double render (app/gpu/precision_choice.py)."""
     out = {}
     grid = _grid(invocations // 64)
     timer = PassTimer(ctx)
@@ -49,13 +51,13 @@ def de_throughput(ctx, scene: Scene, *, de_kind: str = "auto", repeats: int = 5,
     buf.bind_to_storage_buffer(0)
     try:
         for kind in KINDS:
-            prog = _program(ctx, scene, de_kind, kind, samples, shader_dir, counting=False)
+            prog = _program(ctx, scene, de_kind, precision, kind, samples, shader_dir, counting=False)
             readings = _timed_runs(ctx, timer, prog, grid, repeats)
             prog.release()
             trusted = [gpu for gpu, wall in readings if trusted_reading(gpu, wall)]
             out[kind] = 1e3 * invocations * samples / min(trusted) if trusted else None
             out[kind + "_wall"] = 1e3 * invocations * samples / min(wall for _, wall in readings)
-            counting = _program(ctx, scene, de_kind, kind, samples, shader_dir, counting=True)
+            counting = _program(ctx, scene, de_kind, precision, kind, samples, shader_dir, counting=True)
             counting.run(*grid)
             iterations = float(np.frombuffer(buf.read(), "f4").sum(dtype=np.float64))
             counting.release()
@@ -141,9 +143,11 @@ def _grid(groups: int) -> tuple[int, int]:
     return x, groups // x
 
 
-def _program(ctx, scene: Scene, de_kind: str, kind: str, samples: int, shader_dir, counting: bool):
+def _program(ctx, scene: Scene, de_kind: str, precision: str, kind: str, samples: int, shader_dir, counting: bool):
     """shaders/de_throughput.comp with the render's DE build, its uniforms set."""
-    defines = {**de_defines(scene, de_kind), "SAMPLES": samples, "COHERENT": kind == "coherent",
+    de = de_defines(scene, de_kind)
+    defines = {**de, "PRECISION_DOUBLE": precision_defines(precision, de)["PRECISION_DOUBLE"],
+               "SAMPLES": samples, "COHERENT": kind == "coherent",
                "SATURATED": kind == "saturated",
                "COUNT_DE_EVALUATIONS": counting}
     return _compiled(ctx, scene, "de_throughput.comp", defines, shader_dir)

@@ -37,7 +37,7 @@ from app.analysis.bench.methods import method_variants
 from app.analysis.bench.plan import Plan, flip_kinds, plan
 from app.analysis.bench.sweep import ERROR_METRICS, SWEEP_ALPHA, SWEEP_ITERATIONS, SWEEP_STEPS, run_sweep
 from app.analysis.bench.table import add_ceiling_fractions, measure_ceiling, run_table
-from app.gpu.precision_choice import add_precision_argument
+from app.gpu.precision_choice import add_precision_argument, choose_precision
 from app.model import shading
 from app.model.params import PARAMETERS
 from app.progress import Steps
@@ -127,7 +127,9 @@ def _measure(args, pl: Plan, ctx, bench: Bench, progress: Steps) -> tuple[dict, 
                       pl.iterations, out=result)
         else:
             if args.ceiling:
-                result["ceiling"] = measure_ceiling(ctx, pl.scenes[0], pl.params, sorted({m.de for m in pl.methods}))
+                precisions = sorted({choose_precision(s, args.precision) for s in pl.scenes})
+                result["ceiling"] = measure_ceiling(ctx, pl.scenes[0], pl.params, sorted({m.de for m in pl.methods}),
+                                                    precisions)
                 progress.step("DE-throughput ceiling")
             run_table(bench, pl.scenes, pl.methods, pl.shadow_modes, pl.params, args.skips, out=result)
             add_ceiling_fractions(result)

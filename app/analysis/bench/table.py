@@ -12,7 +12,7 @@ from app.analysis.bench.measure import Bench, de_per_pixel, speedup, speedup_on
 from app.analysis.bench.methods import Method, configure, method_variants, reference_scene
 from app.analysis.bench.notes import SKIPS
 from app.model import shading
-from app.model.params import Scene
+from app.model.params import ParameterError, Scene
 
 
 def run_table(bench: Bench, scenes: list[Scene], methods: list[Method], shadow_modes: list[bool],
@@ -67,12 +67,26 @@ def run_table(bench: Bench, scenes: list[Scene], methods: list[Method], shadow_m
     return out
 
 
-def measure_ceiling(ctx, scene: Scene, params: dict, des: list[str]) -> dict:
-    """DE evaluations and iterations per second of the probe (app/gpu/ceiling.py), per DE kind, at the
-    table's parameters."""
+def ceiling_key(de: str, precision: str = "float") -> str:
+    """The ceiling's key for a DE kind and precision: the DE kind in float ("auto"), with the
+    precision after it in double ("auto double")."""
+    return de if precision == "float" else f"{de} {precision}"
+
+
+def measure_ceiling(ctx, scene: Scene, params: dict, des: list[str], precisions=("float",)) -> dict:
+    """DE evaluations and iterations per second of the probe (app/gpu/ceiling.py), per DE kind and
+    precision (`ceiling_key`), at the table's parameters; a DE kind that has no build in a precision
+    (a non-integer power in double) is left out."""
     from app.gpu.ceiling import de_throughput
     s = dataclasses.replace(scene, params=dataclasses.replace(scene.params, **params))
-    return {d: de_throughput(ctx, s, de_kind=d) for d in des}
+    out = {}
+    for precision in precisions:
+        for d in des:
+            try:
+                out[ceiling_key(d, precision)] = de_throughput(ctx, s, de_kind=d, precision=precision)
+            except ParameterError:
+                continue
+    return out
 
 
 def add_ceiling_fractions(result: dict) -> None:
@@ -83,7 +97,7 @@ def add_ceiling_fractions(result: dict) -> None:
     DE evaluations per second would compare unlike work."""
     ceiling = result.get("ceiling") or {}
     for c in result.get("configurations", []):
-        ms, probe = c["ms"]["median"], ceiling.get(c.get("de"))
+        ms, probe = c["ms"]["median"], ceiling.get(ceiling_key(c.get("de"), c.get("precision", "float")))
         if not ms or not probe or c["ms_source"] != "gpu":
             continue
         seconds = ms / 1e3
