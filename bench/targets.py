@@ -64,9 +64,44 @@ def header(result: dict | None) -> str:
     return f"{gpu['renderer']} ({gpu['version']})" if isinstance(gpu, dict) else str(gpu)
 
 
+def ceiling_of(row: dict, *results: dict | None) -> float | None:
+    """The most iterations per second of the probe for the row's DE build (its DE kind in its
+    precision), from the first of `results` that measured it; None where none did."""
+    key = row.get("de", "auto") if row.get("precision", "float") == "float" else f"{row.get('de', 'auto')} {row['precision']}"
+    for result in results:
+        probe = ((result or {}).get("ceiling") or {}).get(key) or {}
+        if probe.get("ceiling_iterations"):
+            return probe["ceiling_iterations"]
+    return None
+
+
+def float_ceiling_for_double(row: dict, *results: dict | None) -> dict:
+    """A double row whose own ceiling was not measured, as a float row: float's ceiling is an upper
+    bound on double's rate (no GPU iterates faster in double), so its floor is a lower bound."""
+    if row.get("precision") == "double" and ceiling_of(row, *results) is None:
+        return {**row, "precision": "float"}
+    return row
+
+
+def at_ceiling(row: dict, budget_ms: float, *results: dict | None) -> str:
+    """The frame's iterations of the fractal's map at the probe's ceiling: the fastest this frame's
+    work can run (no pass iterates faster than the probe), per pass, and how much of the ceiling the
+    frame reaches now; against the target's budget, whether the target needs fewer iterations."""
+    ceiling, its = ceiling_of(row, *results), row.get("iterations_per_pixel") or {}
+    if not ceiling or not its.get("total") or not gpu_ms(row):
+        return "-"
+    floor = lambda n: 1e3 * n * row["pixels"] / ceiling   # noqa: E731  (ms)
+    passes = " / ".join(f"{p} {floor(n):.2f}" for p, n in its.items() if p != "total")
+    total = floor(its["total"])
+    verdict = (f"out of reach with these iterations: {total / budget_ms:.1f}x the budget even at the ceiling"
+               if total > budget_ms else f"needs {100 * total / budget_ms:.0f} % of the ceiling")
+    return (f"{total:.2f} ms ({passes}); now {100 * total / gpu_ms(row):.0f} % of the ceiling; {verdict}")
+
+
 def issue10(folder: Path) -> list[str]:
     t960, t4k, rays = load(folder, "table-960.json"), load(folder, "table-4k.json"), load(folder, "shadow-rays-960.json")
     out = ["### Issue 10", "", "| target | measured | met? |", "|---|---|---|"]
+    floors = []
     # 4K with shadows, the default method (accel3, compute passes, trig-free DE, plain shadow rays)
     for scene in SCENES:
         r = find(t4k, "accel3", scene=scene, shadow_rays="plain")
@@ -75,12 +110,16 @@ def issue10(folder: Path) -> list[str]:
             fps = 1000.0 / ms
             out.append(f"| 3840 x 2160 with shadows >= 500 fps, {scene} | {fps:.0f} fps ({ms:.3f} ms) | "
                        f"{'yes' if fps >= 500 else f'no: {500 / fps:.2f}x too slow'} |")
+            if fps < 500:
+                floors.append((f"3840 x 2160 with shadows, {scene}, accel3 (budget 2 ms)", at_ceiling(r, 2.0, t4k, t960)))
     for kind, words in (("bundles", "shadow bundles"), ("relaxed", "over-relaxed shadow rays")):
         for scene in SCENES:
             r = find(t4k, "accel3", scene=scene, shadow_rays=kind)
             if r and gpu_ms(r):
                 fps = 1000.0 / gpu_ms(r)
                 out.append(f"| ... with {words}, {scene} | {fps:.0f} fps | {'yes' if fps >= 500 else 'no'} |")
+                if fps < 500:
+                    floors.append((f"... with {words}, {scene}", at_ceiling(r, 2.0, t4k, t960)))
     # accel against classic at 960, per pass type, with and without shadows
     for passes in ("compute", "fragment"):
         for shadows, goal in ((False, 2.5), (True, 2.0)):
@@ -131,6 +170,10 @@ def issue10(folder: Path) -> list[str]:
             out.append(f"| {method}, compute, trig-free against the thesis' path: masks agree >= 99.9 %, FLIP <= 0.005 | "
                        f"masks differ on <= {mask:.3f} %, FLIP {span(flips, '.4f')} | "
                        f"{'yes' if mask <= 0.1 and flips and max(flips) <= 0.005 else 'no'} |")
+    if floors:
+        out += ["", "Missed frame rates at the ceiling (the frame's iterations at the probe's best rate, "
+                "ms: total (per pass)):", "", "| frame | at the ceiling |", "|---|---|"]
+        out += [f"| {what} | {text} |" for what, text in floors]
     diff = folder / "shadow-rays-diff.md"
     if diff.exists():
         for kind in ("riding", "bundles", "relaxed"):
@@ -150,15 +193,27 @@ def issue13(folder: Path) -> list[str]:
             x = gpu_ms(b) / gpu_ms(a)
             out.append(f"| front, 960 x 960 with shadows, {method}: double <= 4x float | {x:.2f}x "
                        f"({gpu_ms(a):.3f} -> {gpu_ms(b):.3f} ms) | {'yes' if x <= 4 else 'no'} |")
+    floors = []
+    t960 = load(folder, "table-960.json")
     for name, label in (("zoom-4k-noshadows.json", "3840 x 2160, no shadows"), ("zoom-4k-shadows.json", "3840 x 2160, shadows"),
                         ("zoom-960-shadows.json", "960 x 960, shadows")):
-        for r in rows(load(folder, name)):
+        result = load(folder, name)
+        for r in rows(result):
             ms = gpu_ms(r)
             if ms:
                 fps = 1000.0 / ms
                 out.append(f"| {r['scene']} ({r['precision']}), {label}, {r['method']}: >= 60 fps | "
                            f"{fps:.1f} fps ({ms:.1f} ms; DE/px {r['de_per_pixel']['total']:.1f}) | "
                            f"{'yes' if fps >= 60 else f'no: {60 / fps:.1f}x too slow'} |")
+                if fps < 60:
+                    own = ceiling_of(r, result, t960) is not None
+                    text = at_ceiling(float_ceiling_for_double(r, result, t960), 1000.0 / 60, result, t960)
+                    floors.append((f"{r['scene']}, {label}, {r['method']} (budget 16.7 ms)",
+                                   text if own or text == "-" else text + " (float's ceiling: a lower bound)"))
+    if floors:
+        out += ["", "Missed frame rates at the ceiling of the row's DE build (ms: total (per pass)):", "",
+                "| frame | at the ceiling |", "|---|---|"]
+        out += [f"| {what} | {text} |" for what, text in floors]
     return out
 
 
