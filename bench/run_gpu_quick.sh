@@ -12,8 +12,6 @@ set -uo pipefail
 out=${1:?usage: bench/run_gpu_quick.sh WORK_DIR PACK.tgz}
 pack=${2:-}
 source "$(dirname "$0")/gpu_steps.sh"
-b="python3 -m app bench --frames 10 --no-skips"
-scenes=front,broccolis,cave,back
 cap 80 $b --scenes $scenes --methods classic,accel3 --passes fragment,compute \
   --out "$out/table-960.json" > "$out/table-960.md" 2>> "$log"
 cap 45 $b --width 3840 --height 2160 --scenes zoom-6,zoom-9,zoom-12 --methods accel3 --passes compute --shadows on \

@@ -18,10 +18,6 @@ set -uo pipefail
 out=${1:?usage: bench/run_gpu_session3.sh WORK_DIR PACK.tgz}
 pack=${2:-}
 source "$(dirname "$0")/gpu_steps.sh"
-if [ "${SMALL:-0}" = 1 ]; then m=24; w4=32; h4=18; f=2; else m=960; w4=3840; h4=2160; f=10; fi
-b="python3 -m app bench --frames $f --no-skips"
-scenes=front,broccolis,cave,back
-zooms=zoom-6,zoom-9,zoom-12
 cap 150 $b --width $m --height $m --scenes $scenes --methods classic,accel3 --passes fragment,compute --de auto,trig \
   --out "$out/table-960.json" > "$out/table-960.md" 2>> "$log"
 cap 45 $b --width $w4 --height $h4 --scenes $scenes --methods classic,accel3 --passes compute --shadows on \

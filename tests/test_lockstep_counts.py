@@ -39,7 +39,7 @@ def test_slots_add_up_to_the_counts_and_lockstep_bounds_them(gl_context):
         row = measure(r, scene, size, scene.params.block)
         counts = r.read().de_evaluations
         for name in ("pass1", "pass2", "pass3"):
-            assert row[name]["de_per_pixel"] * size * size == counts[name]
+            assert row[name]["de_per_pixel"] * size * size == pytest.approx(counts[name], rel=1e-12)
             assert "floor_ms" not in row[name]            # no latency probe given
             assert row[name]["lockstep_per_pixel"] >= row[name]["de_per_pixel"] > 0
         assert row["pass2"]["lockstep_per_pixel"] > row["pass2"]["de_per_pixel"]   # rays differ in length

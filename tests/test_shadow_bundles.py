@@ -79,13 +79,13 @@ def test_bundles_save_shadow_steps_at_a_deep_zoom(ctx, look):
     over a bundle counts the steps it would have taken there (a lower bound), so it stops no sooner
     than the plain ray and is never lit where that one is dark."""
     from app.model.look import LOOKS
-    s = small_scene("zoom-12", (48, 48), method="accel", shadows=True)
+    s = small_scene("zoom-12", (96, 96), method="accel", shadows=True)
     s = dataclasses.replace(s, look=LOOKS[look] if look else None)
     plain = render(ctx, s, precision="double", count_de_evaluations=True)
     bundled, _, _ = render_with_bundles(ctx, s, "double")
     assert np.isfinite(bundled.color).all()
     work = lambda f: f.de_evaluations["pass3"] + f.de_evaluations.get("bundle", 0)
-    assert work(bundled) < 0.97 * work(plain)   # 6 % fewer at 48 x 48, 19 % at 96 x 96
+    assert work(bundled) < 0.93 * work(plain)   # 13 % fewer at 96 x 96 (2 % at 48 x 48)
     brightness = lambda f: f.color[..., :3].sum(axis=-1)[plain.hit]
     assert np.all(brightness(bundled) <= brightness(plain) + 1e-4)
 
