@@ -51,9 +51,7 @@ float shadowCalc(real3 p, vec3 normal, float hitThreshold, ShadowHint hint) {
             if (marchShadow(origin, dir, min(skip.x, tEnd), uShadowAlpha, uMaxSteps, t, steps, d)) return 0.0;
             if (steps >= uMaxSteps || t < skip.x) return 1.0;   // out of steps, or past tEnd: a miss
         }
-        // inside the bundle's part: jump over it, counting the steps the march would take there
-        steps += bundleSteps(hint, k, float(t), skip.x);
-        if (steps >= uMaxSteps) return 1.0;
+        // inside the bundle's part: jump over it (the tile's shared march; none of this ray's steps)
         t = max(t, rayReal(skip.y));
         if (t > tEnd) return 1.0;
     }

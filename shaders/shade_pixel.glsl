@@ -15,8 +15,6 @@ vec4 shadePixel(ivec2 pixel, vec4 m) {
         hint.start = vec2(fine.start, coarse.start);
         hint.stop = vec2(fine.stop, coarse.stop);
         hint.ratio = vec2(fine.ratio, coarse.ratio);
-        hint.steps = vec2(fine.steps, coarse.steps);
-        hint.reach = vec2(fine.reach, coarse.reach);
 #endif
         real3 p = uEye + m.x * dir;
         vec3 color = shadeHit(p, dir, m.x, int(m.y), m.w, hint);

@@ -61,8 +61,8 @@ BundleAxis bundleAxis(real3 c, float R, float offset, vec3 light, float handOver
 // The largest h with rho + h + (hit margin at s + h) <= d at axis distance s, where DE(x(s)) = d:
 // the part [s, s + h] of every ray of the bundle passes no hit test (docs/shadow-bundles.md). rho:
 // how far a ray lies from the axis point there.
-float bundleStep(BundleAxis a, float s, float d, out float rho) {
-    rho = a.R * (1.0 - s / a.D) + a.offset + DIRECTION_EPSILON * s
+float bundleStep(BundleAxis a, float s, float d) {
+    float rho = a.R * (1.0 - s / a.D) + a.offset + DIRECTION_EPSILON * s
           + 4.0 * float(REAL_EPSILON) * (float(length(a.c)) + s);
     return (d - rho - uShadowAlpha * a.k * s) / (1.0 + uShadowAlpha * a.k);
 }
@@ -77,22 +77,15 @@ ShadowBundle marchBundle(real3 c, float R, float offset, vec3 light, float handO
     BundleAxis a = bundleAxis(c, R, offset, light, handOver);
     float s = a.sBegin;
     bool bundled = false;
-    float reach = 0.0;   // the largest DE any ray can see so far (non-decreasing)
     for (int steps = 0; steps < maxSteps && s < a.sEnd; steps++) {
         float d = float(DE(c + real(s) * real3(a.axis)));
-        float rho;
-        float h = bundleStep(a, s, d, rho);
+        float h = bundleStep(a, s, d);
         if (isBundleStep(h, d)) {
-            // a ray's own step from a point of this part is at most d + rho + h long, and its part
-            // is at least h (1 - R / D) long
-            reach = max(reach, d + rho + h);
             if (!bundled) {
                 b.start = s / a.D;
-                b.reach = reach;
                 bundled = true;
             }
             b.ratio = min(b.ratio, d / s);
-            b.steps += h * (1.0 - R / a.D) / reach;
             s += h;
             b.stop = s >= a.sEnd && handOver >= 1.0 ? 1.0 : s / a.D;
         } else if (bundled || d < uShadowAlpha * s) {
@@ -108,14 +101,13 @@ ShadowBundle marchBundle(real3 c, float R, float offset, vec3 light, float handO
 // evaluates the DE at one axis point, the points spaced by the growth of the last parts, and
 // invocation 0 chains their parts in order. A part [s, s + h] is valid wherever its point s lies, so
 // the bundle covers the parts that overlap from its start on; a gap (a point beyond the covered end)
-// starts the next round at that end with closer points. The step count over a part counts only its
-// length beyond what the earlier parts covered (docs/shadow-bundles.md). Before the bundle begins,
+// starts the next round at that end with closer points. Before the bundle begins,
 // the first point whose part is a bundle step starts it, and a point where the axis meets a surface
 // (DE < shadowAlpha s) ends the march with no bundle, as the one-invocation march does.
 #define COOPERATIVE_LANES (SHADOW_BUNDLE_COARSE * SHADOW_BUNDLE_COARSE)
 shared float sSampleS[COOPERATIVE_LANES];
 shared float sSampleD[COOPERATIVE_LANES];
-shared float sBase, sGrowth, sCovered, sReach;
+shared float sBase, sGrowth, sCovered;
 shared bool sBundled, sDone;
 shared ShadowBundle sBundle;
 
@@ -125,7 +117,7 @@ ShadowBundle marchCoarseBundle(real3 c, float R, float offset, vec3 light, int m
     if (me == 0u) {
         sBase = a.sBegin;
         sGrowth = uShadowAlpha;
-        sCovered = sReach = 0.0;
+        sCovered = 0.0;
         sBundled = false;
         sDone = !(a.sBegin < a.sEnd);
         sBundle = NO_BUNDLE;
@@ -141,16 +133,16 @@ ShadowBundle marchCoarseBundle(real3 c, float R, float offset, vec3 light, int m
         barrier();
         if (me == 0u) {
             ShadowBundle b = sBundle;
-            float covered = sCovered, reach = sReach, growth = sGrowth;
+            float covered = sCovered, growth = sGrowth;
             bool bundled = sBundled, done = false;
             float next = -1.0;       // where the next round starts
             for (int j = 0; j < COOPERATIVE_LANES && !done && next < 0.0; j++) {
-                float sj = sSampleS[j], d = sSampleD[j], rho;
+                float sj = sSampleS[j], d = sSampleD[j];
                 if (sj >= a.sEnd) {
                     if (bundled) next = covered; else done = true;   // reaching the end needs a bundle
                     break;
                 }
-                float h = bundleStep(a, sj, d, rho);
+                float h = bundleStep(a, sj, d);
                 bool step = isBundleStep(h, d);
                 if (!bundled) {
                     if (!step) {
@@ -161,7 +153,6 @@ ShadowBundle marchCoarseBundle(real3 c, float R, float offset, vec3 light, int m
                     bundled = true;
                     covered = sj;
                     b.start = sj / a.D;
-                    b.reach = d + rho + h;
                 } else if (sj > covered) {
                     next = covered;                                    // a gap: closer points from its start
                     growth *= 0.5;
@@ -170,11 +161,7 @@ ShadowBundle marchCoarseBundle(real3 c, float R, float offset, vec3 light, int m
                     done = true;                                       // a surface near the bundle
                     break;
                 }
-                reach = max(reach, d + rho + h);
-                if (sj + h > covered) {
-                    b.steps += (sj + h - covered) * (1.0 - R / a.D) / reach;
-                    covered = sj + h;
-                }
+                covered = max(covered, sj + h);
                 b.ratio = min(b.ratio, d / sj);
                 growth = 0.95 * h / sj;                                // the next parts about as long
                 if (covered >= a.sEnd) done = true;
@@ -183,7 +170,6 @@ ShadowBundle marchCoarseBundle(real3 c, float R, float offset, vec3 light, int m
             if (next < 0.0) next = bundled ? covered : sSampleS[COOPERATIVE_LANES - 1] * (1.0 + growth);
             sBundle = b;
             sCovered = covered;
-            sReach = reach;
             sBundled = bundled;
             sBase = next;
             sGrowth = max(growth, 1e-4);

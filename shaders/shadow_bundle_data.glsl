@@ -3,13 +3,11 @@
 // (SHADOW_BUNDLE_SIZE x SHADOW_BUNDLE_COARSE)^2 tile. For every shadow ray of its tile a bundle knows
 // the part between the fractions (start, stop) of its way to light 0 to pass no hit test; stop >= 1
 // means the rest of the way is clear. ratio is the smallest DE / distance seen on the bundle's axis
-// (soft shadows). A ray's own march would take at least steps - (x - start) / reach DE evaluations
-// from its parameter x on to the bundle's stop (docs/shadow-bundles.md), so a ray that jumps over
-// the bundle counts them. start >= stop: no bundle.
+// (soft shadows). start >= stop: no bundle. 32 bytes a bundle (pad: std430's array stride as written).
 // Requires: SHADOW_BUNDLE_SIZE, SHADOW_BUNDLE_COARSE.
 
-struct ShadowBundle { float start; float stop; float ratio; float steps; float reach; float pad[3]; };
-const ShadowBundle NO_BUNDLE = ShadowBundle(0.0, 0.0, 1e30, 0.0, 1e30, float[3](0.0, 0.0, 0.0));
+struct ShadowBundle { float start; float stop; float ratio; float pad[5]; };
+const ShadowBundle NO_BUNDLE = ShadowBundle(0.0, 0.0, 1e30, float[5](0.0, 0.0, 0.0, 0.0, 0.0));
 layout(std430, binding = 3) buffer ShadowBundles { ShadowBundle shadowBundles[]; };
 uniform ivec2 uBundleTiles;         // fine tiles per row, and the index of the first coarse tile
 uniform int uCoarseBundlesPerRow;

@@ -4,15 +4,8 @@
 // units) of its way is clear (shadow_accel.comp's riding test), and so are the parts between the
 // fractions start[k] and stop[k] of its way, all of the rest if stop[k] >= 1 (shadow_bundle.comp:
 // k = 0 the fine bundle, 1 the coarse one, which begins about where the fine one ends; ratio[k] is
-// the smallest DE / distance seen on the bundle's axis; a ray entering the bundle's part at x would
-// take at least steps[k] - (x - start[k] * lightDistance) / reach[k] steps of its own there).
-// Zeros: nothing known.
-struct ShadowHint { float clearNearLight; vec2 start; vec2 stop; vec2 ratio; vec2 steps; vec2 reach; };
-const ShadowHint NO_SHADOW_HINT = ShadowHint(0.0, vec2(0.0), vec2(0.0), vec2(1e30), vec2(0.0), vec2(1e30));
-
-// Steps a ray's own march would take at least between parameter t, where it enters bundle k's part
-// (which begins at tStart), and the part's end (docs/shadow-bundles.md).
-int bundleSteps(ShadowHint hint, int k, float t, float tStart) {
-    return int(max(hint.steps[k] - (t - tStart) / hint.reach[k], 0.0));
-}
+// the smallest DE / distance seen on the bundle's axis). A ray jumps over a bundle's part without
+// spending any of its own steps there (docs/shadow-bundles.md). Zeros: nothing known.
+struct ShadowHint { float clearNearLight; vec2 start; vec2 stop; vec2 ratio; };
+const ShadowHint NO_SHADOW_HINT = ShadowHint(0.0, vec2(0.0), vec2(0.0), vec2(1e30));
 #endif

@@ -12,8 +12,8 @@
 uniform float uPenumbra;   // k: penumbra sharpness (larger is harder; the hard shadow is k -> inf)
 
 // skips.xy and skips.zw are parts of the ray known clear (shadow bundles, shade.glsl's ShadowHint):
-// the march jumps over them, counts the steps it would have taken there and takes their smallest
-// DE / distance into the penumbra.
+// the march jumps over them, spending none of its steps there, and takes their smallest DE / distance
+// into the penumbra.
 float softShadow(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps, vec4 skips, ShadowHint hint) {
     float result = 1.0;
     float t = 0.0;
@@ -25,7 +25,6 @@ float softShadow(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps, 
         for (int k = 0; k < 2; k++) {
             vec2 skip = k == 0 ? skips.xy : skips.zw;
             if (t >= skip.x && t < skip.y) {
-                steps += bundleSteps(hint, k, t, skip.x);
                 t = skip.y;
                 result = min(result, uPenumbra * hint.ratio[k]);
             }

@@ -1,7 +1,9 @@
 """Shadow bundles (docs/shadow-bundles.md, shaders/shadow_bundle.comp): the part of a shadow ray a
 bundle lets pass 3 skip holds no point where the ray's march could stop, checked with the float64
 DE of app/model/de.py (which shares no code with the shaders); the image is the plain shadow
-rays' image where those do not run out of steps, and costs fewer DE evaluations at a deep zoom."""
+rays' image where those do not run out of steps; at a deep zoom, where plain rays do run out, the
+shadows are those of an independent float64 march to the light. Double builds always march bundles
+(app/gpu/pass_programs.py marches_bundles)."""
 
 import dataclasses
 
@@ -16,12 +18,12 @@ from conftest import render, small_scene
 
 
 def render_with_bundles(ctx, scene, precision="float"):
-    """The frame and the bundles (fine tiles, coarse tiles; rows of start, stop, ratio, steps, reach)."""
+    """The frame and the bundles (fine tiles, coarse tiles; rows of start, stop, ratio)."""
     r = Renderer(ctx, scene.width, scene.height, shadow_bundles=True, precision=precision, count_de_evaluations=True)
     try:
         r.render(scene)
         frame = r.read()
-        data = np.frombuffer(r._bundles.read(), dtype="f4").reshape(-1, 8)[:, :5]
+        data = np.frombuffer(r._bundles.read(), dtype="f4").reshape(-1, 8)[:, :3]
     finally:
         r.release()
     fine = -(-scene.width // BUNDLE_TILE) * -(-scene.height // BUNDLE_TILE)
@@ -73,31 +75,57 @@ def test_bundles_keep_the_image_where_rays_do_not_run_out(ctx, name, method):
     assert changed[plain.hit].mean() <= 0.001
 
 
-@pytest.mark.parametrize("look", [None, "artist"])
-def test_bundles_save_shadow_steps_at_a_deep_zoom(ctx, look):
-    """At 1e-12 from the surface every plain shadow ray runs out of its 50 steps; a ray that jumps
-    over a bundle counts the steps it would have taken there (a lower bound), so it stops no sooner
-    than the plain ray and is never lit where that one is dark."""
-    from app.model.look import LOOKS
-    s = small_scene("zoom-12", (96, 96), method="accel", shadows=True)
-    s = dataclasses.replace(s, look=LOOKS[look] if look else None)
-    plain = render(ctx, s, precision="double", count_de_evaluations=True)
-    bundled, _, _ = render_with_bundles(ctx, s, "double")
-    assert np.isfinite(bundled.color).all()
-    work = lambda f: f.de_evaluations["pass3"] + f.de_evaluations.get("bundle", 0)
-    assert work(bundled) < 0.93 * work(plain)   # 13 % fewer at 96 x 96 (2 % at 48 x 48)
-    brightness = lambda f: f.color[..., :3].sum(axis=-1)[plain.hit]
-    assert np.all(brightness(bundled) <= brightness(plain) + 1e-4)
+def light0_shadowed(ctx, scene, precision):
+    """Where light 0's shadow darkens a hit pixel (AO off: the shadow is the only difference), and
+    the frame without shadows."""
+    s = dataclasses.replace(scene, ao="none", look=None)
+    off = render(ctx, dataclasses.replace(s, shadows=False), precision=precision)
+    on = render(ctx, dataclasses.replace(s, shadows=True), precision=precision)
+    return (off.color[..., :3].sum(-1) - on.color[..., :3].sum(-1)) > 1e-4, off
 
 
-def test_render_flag_renders_with_bundles(tmp_path):
-    """`mandelbulb render --shadow-bundles` at 1e-12 in double: darker where plain rays ran out of
-    steps, never lighter (the test above, through the command line)."""
+@pytest.mark.parametrize("name", ["zoom-9", "zoom-12"])
+def test_deep_zoom_shadows_agree_with_a_cpu_march_to_the_light(ctx, name):
+    """At 1e-9 and 1e-12 from the surface the DE grows about 0.13 per unit along light 0's rays (its
+    gradient there is 0.19, not 1), so a ray needs 130-190 plain steps to reach the first point that
+    passes the hit test, 3.8e-5 away: a plain ray runs out of its 50 and counts lit, on every pixel.
+    The bundles' shared march reaches it for the whole tile and the ray spends none of its steps in
+    the bundle's part. Checked on hit pixels against app/analysis/reference_march.py (float64, its own
+    DE, 3000 steps, the scene's shadow alpha), which shares no code with the shaders."""
+    from app.analysis.reference_march import reference_march
+    s = small_scene(name, (96, 96), method="accel", shadows=True)
+    dark, off = light0_shadowed(ctx, s, "double")
+    c = s.camera
+    dirs = cam.pixel_directions(c.eye, c.target, c.up, c.fov, s.width, s.height)
+    j, i = np.nonzero(off.hit)
+    pick = slice(None, None, max(1, len(j) // 24))
+    j, i = j[pick], i[pick]
+    p = np.asarray(c.eye) + off.depth[j, i, None].astype(np.float64) * dirs[j, i]
+    light = np.asarray(s.lights[0].position, dtype=np.float64)
+    depth = float(np.linalg.norm(np.subtract(c.target, c.eye)))
+    expected = []
+    for k in range(len(j)):
+        way = light - p[k]
+        dist = float(np.linalg.norm(way))
+        u = way / dist
+        t, decided = reference_march(p[k] + 1e-3 * depth * u, u[None], s.params.power, s.params.iterations,
+                                     s.params.shadow_alpha)
+        assert decided[0]
+        expected.append(bool(t[0] < dist))
+    expected = np.array(expected)
+    assert expected.mean() > 0.5                       # the view does lie in light 0's shadow
+    assert (dark[j, i] == expected).mean() >= 0.95, f"{(dark[j, i] == expected).mean():.2f} agree"
+
+
+def test_render_in_double_shadows_a_deep_zoom(tmp_path):
+    """`mandelbulb render` at 1e-12 (double, by auto precision) with --shadows: light 0's shadow
+    darkens the view, as the CPU march above says it must (with plain 50-step rays it darkened none)."""
     from app.cli import main
     from app.output.images import read_image
-    base = ["render", "--scene", "zoom-12", "--width", "32", "--height", "32", "--look", "thesis", "--shadows"]
-    assert main([*base, "--out", str(tmp_path / "plain.png")]) == 0
-    assert main([*base, "--shadow-bundles", "--out", str(tmp_path / "bundled.png")]) == 0
-    plain, _ = read_image(tmp_path / "plain.png")
-    bundled, _ = read_image(tmp_path / "bundled.png")
-    assert np.all(bundled.astype(float) <= plain.astype(float) + 1e-3)
+    base = ["render", "--scene", "zoom-12", "--width", "96", "--height", "96", "--look", "thesis"]
+    assert main([*base, "--no-shadows", "--out", str(tmp_path / "lit.png")]) == 0
+    assert main([*base, "--shadows", "--out", str(tmp_path / "shadowed.png")]) == 0
+    lit, _ = read_image(tmp_path / "lit.png")
+    shadowed, _ = read_image(tmp_path / "shadowed.png")
+    darker = lit[..., :3].sum(-1) - shadowed[..., :3].sum(-1) > 1e-3
+    assert darker.mean() > 0.5

@@ -21,6 +21,14 @@ BUNDLE_TILE = 8
 BUNDLE_COARSE = 8
 
 
+def marches_bundles(shadow_bundles: bool, precision: str) -> bool:
+    """Whether light 0's shadow rays march in bundles (shaders/shadow_bundle.comp): where asked for,
+    and always in double. A deep zoom's shadow rays leave the surface too slowly to reach an occluder
+    in their own 50 steps (plain rays there end out of steps, counted lit), while a bundle's shared
+    march reaches it for the whole tile (docs/shadow-bundles.md)."""
+    return shadow_bundles or precision == "double"
+
+
 class PassPrograms:
     """Renderer's part: its programs, built on demand and recompiled when their files change."""
 
@@ -50,7 +58,7 @@ class PassPrograms:
         march = {**common, **ray_end, "ACCELERATED": accelerated,
                  "ACCELERATION_BLOCK_SIZE": block if accelerated else None}
         shadow_accel = scene.shadows and self.accelerate_shadows and self.precision == "float"
-        bundles = scene.shadows and self.shadow_bundles
+        bundles = scene.shadows and marches_bundles(self.shadow_bundles, self.precision)
         shade = {**common, **shading, "SHADOWS": scene.shadows, "SHADOW_ACCELERATED": shadow_accel,
                  "SHADOW_BLOCK_SIZE": SHADOW_BLOCK if shadow_accel else None, "SHADOW_BUNDLES": bundles,
                  "SHADOW_BUNDLE_SIZE": BUNDLE_TILE if bundles else None,

@@ -14,6 +14,7 @@ import numpy as np
 
 from app.analysis.precision import resolution_limit
 from app.gpu.de_probe import gpu_de, probe_program
+from app.gpu.pass_programs import marches_bundles
 from app.model import fractals
 from app.gpu.shaders import ShaderError, load
 from app.model.look import look_name
@@ -153,7 +154,8 @@ class Status:
         parts.append(f"{self.method} {self.params.block}x{self.params.block}" if self.method == "accel"
                      else "classic")
         parts.append(f"shadows {'on' if self.shadows else 'off'}"
-                     + (" (bundles)" if self.shadows and self.renderer.shadow_bundles else ""))
+                     + (" (bundles)" if self.shadows and marches_bundles(self.renderer.shadow_bundles,
+                                                                         self.renderer.precision) else ""))
         parts.append(f"look {look_name(self.look)}")
         if self.refiner.target > 1:
             parts.append(f"samples {max(self.refiner.count, 1)}/{self.refiner.target}")
