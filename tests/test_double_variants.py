@@ -53,7 +53,7 @@ SHADING = list(itertools.product(shading.AO_MODES, shading.EXHAUSTED_RULES, (Fal
 @pytest.mark.parametrize("counting", (False, True))
 def test_every_double_variant_compiles(ctx, passes, counting):
     """Every program of the double build: classic, accel3, accel5, shadows on and off (shadow
-    riding asked for: double builds without it), every look feature on and off, every AO term,
+    riding asked for: double builds without it; shadow bundles always), every look feature on and off, every AO term,
     exhausted-ray rule and hit refinement, iterations fixed or a uniform, with and without DE
     counting, relaxation asked for (double marches plain steps)."""
     base = load_scene("zoom-9")
@@ -74,8 +74,9 @@ def test_every_double_variant_compiles(ctx, passes, counting):
                 built.add(tuple(sorted(p.defines.items())))
         r.release()
     # per iteration mode: pass 1 of blocks 3 and 5, three pass 2s, each of 4 exhausted/refine builds;
-    # pass 3 of 4 looks without shadows (no soft shadow without a shadow) and 8 with, each of 3 AO terms
-    assert len(built) == 2 * ((2 + 3) * 4 + (4 + 8) * 3)
+    # pass 3 of 4 looks without shadows (no soft shadow without a shadow) and 8 with, each of 3 AO terms;
+    # and with shadows the shadow-bundle pass, which double builds always run
+    assert len(built) == 2 * ((2 + 3) * 4 + (4 + 8) * 3 + 1)
 
 
 def test_the_double_build_renders_every_look(ctx):
