@@ -1,10 +1,9 @@
 #!/usr/bin/env bash
 # One call's GPU measurements that complete the README's bench table (about 360 s; packed after
 # every step, so a call cut short keeps what finished):
-#   1. the deep zooms at 3840 x 2160 in double with shadows (plain and bundled shadow rays), with the
-#      double build's ceiling;
-#   2. double against float at the front view, 960 x 960 with shadows (double builds now march
-#      shadow bundles);
+#   1. the deep zooms at 3840 x 2160 in double with shadows (double builds march shadow bundles, so
+#      the plain and bundled rows are one build), with the double build's ceiling;
+#   2. double against float at the front view, 960 x 960 with shadows;
 #   3. 960 x 960: classic and accel3 x fragment and compute passes x trig-free and trig DE, shadows
 #      on and off, with the ceiling probe;
 #   4. 3840 x 2160 with shadows: classic and accel3 x plain, bundled and over-relaxed shadow rays;
