@@ -48,12 +48,11 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     ctx = headless_context(args.gpu)
     failures, compiled = {}, 0
-    # the shadow bundles (their pass and pass 3's reading of them) once, in the default build
-    builds = [(p, c, f, False) for p, c, f in itertools.product(("compute", "fragment"), (False, True), (True, False))]
-    builds.insert(1, ("compute", False, True, True))
-    for done, (passes, counting, fixed, bundles) in enumerate(builds, 1):
+    # double builds march shadow bundles wherever a scene has shadows (pass_programs.marches_bundles)
+    builds = list(itertools.product(("compute", "fragment"), (False, True), (True, False)))
+    for done, (passes, counting, fixed) in enumerate(builds, 1):
         r = Renderer(ctx, 15, 15, passes=passes, count_de_evaluations=counting, fixed_iterations=fixed,
-                     precision="double", shadow_bundles=bundles)
+                     precision="double")
         for scene in scenes():
             try:
                 r.programs_for(scene)

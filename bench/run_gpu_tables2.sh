@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # One call's GPU measurements that complete the README's bench table (about 360 s; packed after
 # every step, so a call cut short keeps what finished):
-#   1. the deep zooms at 3840 x 2160 in double with shadows (double builds march shadow bundles, so
-#      the plain and bundled rows are one build), with the double build's ceiling;
+#   1. the deep zooms at 3840 x 2160 in double with shadows (double builds march shadow bundles),
+#      with the double build's ceiling;
 #   2. double against float at the front view, 960 x 960 with shadows;
 #   3. 960 x 960: classic and accel3 x fragment and compute passes x trig-free and trig DE, shadows
 #      on and off, with the ceiling probe;
@@ -16,7 +16,7 @@ out=${1:?usage: bench/run_gpu_tables2.sh WORK_DIR PACK.tgz}
 pack=${2:-}
 source "$(dirname "$0")/gpu_steps.sh"
 cap 45 $b --width $w4 --height $h4 --scenes $zooms --methods accel3 --passes compute --shadows on \
-  --shadow-rays plain,bundles --no-flip --out "$out/zoom-4k-shadows.json" > "$out/zoom-4k-shadows.md" 2>> "$log"
+  --no-flip --out "$out/zoom-4k-shadows.json" > "$out/zoom-4k-shadows.md" 2>> "$log"
 for p in float double; do
   cap 15 $b --width $m --height $m --scenes front --methods classic,accel3 --passes compute --shadows on --precision $p \
     --no-flip --no-ceiling --out "$out/front-$p-960.json" > "$out/front-$p-960.md" 2>> "$log"
@@ -30,5 +30,5 @@ cap 40 python3 -m app bench --frames $f --width $w4 --height $h4 --scenes brocco
 cap 30 $b --width $w4 --height $h4 --scenes $zooms --methods accel3 --passes compute --shadows off \
   --no-flip --no-ceiling --out "$out/zoom-4k-noshadows.json" > "$out/zoom-4k-noshadows.md" 2>> "$log"
 cap 25 $b --width $m --height $m --scenes $zooms --methods classic,accel3 --passes compute --shadows on \
-  --shadow-rays plain,bundles --no-flip --no-ceiling --out "$out/zoom-960-shadows.json" > "$out/zoom-960-shadows.md" 2>> "$log"
+  --no-flip --no-ceiling --out "$out/zoom-960-shadows.json" > "$out/zoom-960-shadows.md" 2>> "$log"
 echo done >> "$log"; pack_results

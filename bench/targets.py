@@ -86,7 +86,7 @@ def float_ceiling_for_double(row: dict, *results: dict | None) -> dict:
 def at_ceiling(row: dict, budget_ms: float, *results: dict | None) -> str:
     """The frame's iterations of the fractal's map at the probe's ceiling: the fastest this frame's
     work can run (no pass iterates faster than the probe), per pass, and how much of the ceiling the
-    frame reaches now; against the target's budget, whether the target needs fewer iterations."""
+    frame reached as measured; against the target's budget, whether the target needs fewer iterations."""
     ceiling, its = ceiling_of(row, *results), row.get("iterations_per_pixel") or {}
     if not ceiling or not its.get("total") or not gpu_ms(row):
         return "-"
@@ -95,7 +95,7 @@ def at_ceiling(row: dict, budget_ms: float, *results: dict | None) -> str:
     total = floor(its["total"])
     verdict = (f"out of reach with these iterations: {total / budget_ms:.1f}x the budget even at the ceiling"
                if total > budget_ms else f"needs {100 * total / budget_ms:.0f} % of the ceiling")
-    return (f"{total:.2f} ms ({passes}); now {100 * total / gpu_ms(row):.0f} % of the ceiling; {verdict}")
+    return (f"{total:.2f} ms ({passes}); measured at {100 * total / gpu_ms(row):.0f} % of the ceiling; {verdict}")
 
 
 def issue10(folder: Path) -> list[str]:

@@ -1,6 +1,7 @@
 // Shading (sections 5.2, 5.3): 4-tap gradient normal, three point lights of which light 0
 // casts a hard shadow (SHADOWS), an ambient-occlusion factor (Eq. 5.2; ao.glsl picks the term).
-// Requires: DE, march, boundingInterval, ambientOcclusion. Hit points are real (precision.glsl);
+// Requires: DE, march, boundingInterval, ambientOcclusion (ao.glsl included before this file: its
+// AO_ZERO_AT_MAX_STEPS turns on the black-pixel skip below). Hit points are real (precision.glsl);
 // colours are float.
 
 #include "shadow_hint.glsl"

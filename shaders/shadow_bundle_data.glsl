@@ -3,7 +3,8 @@
 // (SHADOW_BUNDLE_SIZE x SHADOW_BUNDLE_COARSE)^2 tile. For every shadow ray of its tile a bundle knows
 // the part between the fractions (start, stop) of its way to light 0 to pass no hit test; stop >= 1
 // means the rest of the way is clear. ratio is the smallest DE / distance seen on the bundle's axis
-// (soft shadows). start >= stop: no bundle. 32 bytes a bundle (pad: std430's array stride as written).
+// (soft shadows). start >= stop: no bundle. pad keeps a bundle 32 bytes, the stride app/gpu/renderer.py
+// allocates and reads.
 // Requires: SHADOW_BUNDLE_SIZE, SHADOW_BUNDLE_COARSE.
 
 struct ShadowBundle { float start; float stop; float ratio; float pad[5]; };

@@ -139,6 +139,7 @@ def test_bench_table_end_to_end(tmp_path, capsys):
                           "counters_compiled_out"}
     for name in ("bounding_sphere", "shadow_missed_pixels", "shadow_back_facing"):
         assert skips[name]["without_de_per_pixel"]["total"] > skips[name]["with_de_per_pixel"]["total"], name
+    for name in ("bounding_sphere", "shadow_missed_pixels", "shadow_back_facing", "black_pixels"):
         assert skips[name]["same_image"], name
     # never overwritten silently
     assert main(["bench", "--scenes", "front", "--width", "8", "--height", "8", "--out", str(out)]) == 2
@@ -306,7 +307,7 @@ def test_ceiling_probe_counts_evaluations_and_iterations_per_second(gl_context):
     assert 0 < rates["coherent_iterations_per_evaluation"] <= p.iterations
 
 
-def test_ceiling_probe_in_double_runs_the_double_build(gl_context):
+def test_ceiling_probe_in_double_runs_the_double_build(gl_context, monkeypatch):
     """The double render's ceiling: the probe's DE in double iterates as the float one does (the same
     orbits, all iterations on the saturated points, the divergent points' count within 0.3 % of the
     float64 count above), and the bench keys it apart from float's."""
@@ -317,7 +318,13 @@ def test_ceiling_probe_in_double_runs_the_double_build(gl_context):
     from app.model.params import load_scene
     scene = load_scene("front")
     p = scene.params
+    import app.gpu.ceiling as ceiling
+    built = []
+    compiled = ceiling._compiled
+    monkeypatch.setattr(ceiling, "_compiled", lambda ctx, s, name, defines, shader_dir:
+                        built.append(defines) or compiled(ctx, s, name, defines, shader_dir))
     rates = de_throughput(gl_context, scene, precision="double", invocations=1 << 12, samples=2, repeats=1)
+    assert built and all(d["PRECISION_DOUBLE"] for d in built)
     assert rates["saturated_iterations_per_evaluation"] == p.iterations
     r = radii(p.power, p.bailout)
     expected = _iterations(_probe_points(1 << 12, 2), p.power, p.iterations, r["uEscapeRadius"], r["uFarRadius"])

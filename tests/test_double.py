@@ -185,6 +185,7 @@ def test_bench_precision_is_recorded(tmp_path):
                  "--no-flip", "--precision", "auto", "--out", str(out)]) == 0
     rows = json.loads(out.read_text())["configurations"]
     assert rows and all(r["precision"] == "double" for r in rows)
+    assert all(r["shadow_rays"] == "bundles" for r in rows)   # double builds march bundles
 
 
 def test_the_gpu_script_runs_at_tiny_size(tmp_path):

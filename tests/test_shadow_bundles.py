@@ -119,7 +119,7 @@ def test_deep_zoom_shadows_agree_with_a_cpu_march_to_the_light(ctx, name):
 
 def test_render_in_double_shadows_a_deep_zoom(tmp_path):
     """`mandelbulb render` at 1e-12 (double, by auto precision) with --shadows: light 0's shadow
-    darkens the view, as the CPU march above says it must (with plain 50-step rays it darkened none)."""
+    darkens most of the view, as the CPU march above says it must."""
     from app.cli import main
     from app.output.images import read_image
     base = ["render", "--scene", "zoom-12", "--width", "96", "--height", "96", "--look", "thesis"]

@@ -186,7 +186,7 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
                    help="WxH: an image larger than this is a poster, rendered tile by tile into targets of this "
                         "size and streamed to the file (default 1920x1080; rounded down to the block size)")
     r.add_argument("--shadow-bundles", action="store_true",
-                   help="march light 1's shadow rays in shared bundles per tile (docs/shadow-bundles.md); "
+                   help="march light 1's shadow rays in shared bundles per tile (docs/shadow-bundles.md; always in double); "
                         "where a plain shadow ray runs out of steps a bundled one may reach the surface")
     add_ray_argument(r, "poster's tiles")
     r.set_defaults(func=cmd_render)

@@ -60,7 +60,8 @@ class Renderer(PassPrograms):
         march_relaxation.RELAXATIONS (the march's step rule, compiled into every program; float
         only); precision "float" or "double" (app/gpu/precision_choice.py; an attribute, may change
         between renders); shadow_bundles adds the shadow-bundle pass (shaders/shadow_bundle.comp,
-        docs/shadow-bundles.md) where a scene has shadows; shadow_omega over-relaxes the hard shadow
+        docs/shadow-bundles.md) where a scene has shadows, which double builds run whatever it says
+        (pass_programs.marches_bundles); shadow_omega over-relaxes the hard shadow
         rays' steps by that factor (shaders/shadow_march.glsl, docs/shadow-relaxation.md; float
         builds; None: plain steps)."""
         if passes not in PASS_TYPES:

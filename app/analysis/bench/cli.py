@@ -33,7 +33,7 @@ import sys
 
 from app.analysis.bench import report
 from app.analysis.bench.measure import Bench
-from app.analysis.bench.methods import method_variants
+from app.analysis.bench.methods import configure, method_variants
 from app.analysis.bench.plan import Plan, flip_kinds, plan
 from app.analysis.bench.sweep import ERROR_METRICS, SWEEP_ALPHA, SWEEP_ITERATIONS, SWEEP_STEPS, run_sweep
 from app.analysis.bench.table import add_ceiling_fractions, measure_ceiling, run_table
@@ -127,7 +127,8 @@ def _measure(args, pl: Plan, ctx, bench: Bench, progress: Steps) -> tuple[dict, 
                       pl.iterations, out=result)
         else:
             if args.ceiling:
-                precisions = sorted({choose_precision(s, args.precision) for s in pl.scenes})
+                precisions = sorted({choose_precision(configure(s, m, s.shadows, args.width, args.height, **pl.params),
+                                                      args.precision) for s in pl.scenes for m in pl.methods})
                 result["ceiling"] = measure_ceiling(ctx, pl.scenes[0], pl.params, sorted({m.de for m in pl.methods}),
                                                     precisions)
                 progress.step("DE-throughput ceiling")

@@ -11,6 +11,7 @@ from app.analysis.bench.markdown import fnum
 from app.analysis.bench.measure import Bench, de_per_pixel, speedup, speedup_on
 from app.analysis.bench.methods import Method, configure, method_variants, reference_scene
 from app.analysis.bench.notes import SKIPS
+from app.gpu.pass_programs import marches_bundles
 from app.model import shading
 from app.model.params import ParameterError, Scene
 
@@ -36,7 +37,7 @@ def run_table(bench: Bench, scenes: list[Scene], methods: list[Method], shadow_m
                 result, frame = bench.measure(s, build=m.build)
                 row = {"scene": scene.name, "shadows": shadows, "method": m.label, "passes": m.passes,
                        "de": m.de, "relaxation": m.relaxation,
-                       "shadow_rays": m.shadow_rays, "ao": s.ao, "exhausted": s.exhausted,
+                       "shadow_rays": shadow_rays_run(m.shadow_rays, result.get("precision", "float")), "ao": s.ao, "exhausted": s.exhausted,
                        "refine_hits": s.refine_hits, "pixels": bench.width * bench.height,
                        "params": dataclasses.asdict(s.params),
                        **result,
@@ -71,6 +72,12 @@ def ceiling_key(de: str, precision: str = "float") -> str:
     """The ceiling's key for a DE kind and precision: the DE kind in float ("auto"), with the
     precision after it in double ("auto double")."""
     return de if precision == "float" else f"{de} {precision}"
+
+
+def shadow_rays_run(asked: str, precision: str) -> str:
+    """The shadow rays a row's frame marched: plain ones are bundles in double builds
+    (app/gpu/pass_programs.py marches_bundles)."""
+    return "bundles" if asked == "plain" and marches_bundles(False, precision) else asked
 
 
 def measure_ceiling(ctx, scene: Scene, params: dict, des: list[str], precisions=("float",)) -> dict:
