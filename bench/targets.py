@@ -14,6 +14,10 @@ import re
 import sys
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from app.analysis.bench.table import ceiling_key  # noqa: E402
+
 SCENES = ("front", "broccolis", "cave", "back")
 WORDS = {"riding": "riding", "bundles": "bundled", "relaxed": "over-relaxed"}
 
@@ -64,10 +68,10 @@ def header(result: dict | None) -> str:
     return f"{gpu['renderer']} ({gpu['version']})" if isinstance(gpu, dict) else str(gpu)
 
 
-def ceiling_of(row: dict, *results: dict | None) -> float | None:
+def ceiling_of(row: dict, *results: dict | None, precision: str | None = None) -> float | None:
     """The most iterations per second of the probe for the row's DE build (its DE kind in its
-    precision), from the first of `results` that measured it; None where none did."""
-    key = row.get("de", "auto") if row.get("precision", "float") == "float" else f"{row.get('de', 'auto')} {row['precision']}"
+    precision, or in `precision`), from the first of `results` that measured it; None where none did."""
+    key = ceiling_key(row.get("de", "auto"), precision or row.get("precision", "float"))
     for result in results:
         probe = ((result or {}).get("ceiling") or {}).get(key) or {}
         if probe.get("ceiling_iterations"):
@@ -75,19 +79,12 @@ def ceiling_of(row: dict, *results: dict | None) -> float | None:
     return None
 
 
-def float_ceiling_for_double(row: dict, *results: dict | None) -> dict:
-    """A double row whose own ceiling was not measured, as a float row: float's ceiling is an upper
-    bound on double's rate (no GPU iterates faster in double), so its floor is a lower bound."""
-    if row.get("precision") == "double" and ceiling_of(row, *results) is None:
-        return {**row, "precision": "float"}
-    return row
-
-
-def at_ceiling(row: dict, budget_ms: float, *results: dict | None) -> str:
-    """The frame's iterations of the fractal's map at the probe's ceiling: the fastest this frame's
-    work can run (no pass iterates faster than the probe), per pass, and how much of the ceiling the
-    frame reached as measured; against the target's budget, whether the target needs fewer iterations."""
-    ceiling, its = ceiling_of(row, *results), row.get("iterations_per_pixel") or {}
+def at_ceiling(row: dict, budget_ms: float, ceiling: float | None) -> str:
+    """The frame's iterations of the fractal's map at the probe's `ceiling` (iterations/s): the fastest
+    this frame's work can run (no pass iterates faster than the probe), per pass, and how much of the
+    ceiling the frame reached as measured; against the target's budget, whether the target needs
+    fewer iterations."""
+    its = row.get("iterations_per_pixel") or {}
     if not ceiling or not its.get("total") or not gpu_ms(row):
         return "-"
     floor = lambda n: 1e3 * n * row["pixels"] / ceiling   # noqa: E731  (ms)
@@ -111,7 +108,8 @@ def issue10(folder: Path) -> list[str]:
             out.append(f"| 3840 x 2160 with shadows >= 500 fps, {scene} | {fps:.0f} fps ({ms:.3f} ms) | "
                        f"{'yes' if fps >= 500 else f'no: {500 / fps:.2f}x too slow'} |")
             if fps < 500:
-                floors.append((f"3840 x 2160 with shadows, {scene}, accel3 (budget 2 ms)", at_ceiling(r, 2.0, t4k, t960)))
+                floors.append((f"3840 x 2160 with shadows, {scene}, accel3 (budget 2 ms)",
+                               at_ceiling(r, 2.0, ceiling_of(r, t4k, t960))))
     for kind, words in (("bundles", "shadow bundles"), ("relaxed", "over-relaxed shadow rays")):
         for scene in SCENES:
             r = find(t4k, "accel3", scene=scene, shadow_rays=kind)
@@ -119,7 +117,7 @@ def issue10(folder: Path) -> list[str]:
                 fps = 1000.0 / gpu_ms(r)
                 out.append(f"| ... with {words}, {scene} | {fps:.0f} fps | {'yes' if fps >= 500 else 'no'} |")
                 if fps < 500:
-                    floors.append((f"... with {words}, {scene}", at_ceiling(r, 2.0, t4k, t960)))
+                    floors.append((f"... with {words}, {scene}", at_ceiling(r, 2.0, ceiling_of(r, t4k, t960))))
     # accel against classic at 960, per pass type, with and without shadows
     for passes in ("compute", "fragment"):
         for shadows, goal in ((False, 2.5), (True, 2.0)):
@@ -170,10 +168,8 @@ def issue10(folder: Path) -> list[str]:
             out.append(f"| {method}, compute, trig-free against the thesis' path: masks agree >= 99.9 %, FLIP <= 0.005 | "
                        f"masks differ on <= {mask:.3f} %, FLIP {span(flips, '.4f')} | "
                        f"{'yes' if mask <= 0.1 and flips and max(flips) <= 0.005 else 'no'} |")
-    if floors:
-        out += ["", "Missed frame rates at the ceiling (the frame's iterations at the probe's best rate, "
-                "ms: total (per pass)):", "", "| frame | at the ceiling |", "|---|---|"]
-        out += [f"| {what} | {text} |" for what, text in floors]
+    out += floors_table("Missed frame rates at the ceiling (the frame's iterations at the probe's best rate, "
+                        "ms: total (per pass)):", floors)
     diff = folder / "shadow-rays-diff.md"
     if diff.exists():
         for kind in ("riding", "bundles", "relaxed"):
@@ -206,15 +202,21 @@ def issue13(folder: Path) -> list[str]:
                            f"{fps:.1f} fps ({ms:.1f} ms; DE/px {r['de_per_pixel']['total']:.1f}) | "
                            f"{'yes' if fps >= 60 else f'no: {60 / fps:.1f}x too slow'} |")
                 if fps < 60:
-                    own = ceiling_of(r, result, t960) is not None
-                    text = at_ceiling(float_ceiling_for_double(r, result, t960), 1000.0 / 60, result, t960)
+                    # a double row without its own ceiling: float's, an upper bound on double's rate
+                    # (no GPU iterates faster in double), so the time is a lower bound
+                    own = ceiling_of(r, result, t960)
+                    text = at_ceiling(r, 1000.0 / 60, own or ceiling_of(r, result, t960, precision="float"))
                     floors.append((f"{r['scene']}, {label}, {r['method']} (budget 16.7 ms)",
                                    text if own or text == "-" else text + " (float's ceiling: a lower bound)"))
-    if floors:
-        out += ["", "Missed frame rates at the ceiling of the row's DE build (ms: total (per pass)):", "",
-                "| frame | at the ceiling |", "|---|---|"]
-        out += [f"| {what} | {text} |" for what, text in floors]
-    return out
+    return out + floors_table("Missed frame rates at the ceiling of the row's DE build (ms: total (per pass)):",
+                              floors)
+
+
+def floors_table(title: str, floors: list[tuple[str, str]]) -> list[str]:
+    """Markdown lines of the missed frame rates at the ceiling, none where nothing was missed."""
+    if not floors:
+        return []
+    return ["", title, "", "| frame | at the ceiling |", "|---|---|", *(f"| {what} | {text} |" for what, text in floors)]
 
 
 def main() -> int:

@@ -127,8 +127,8 @@ def _measure(args, pl: Plan, ctx, bench: Bench, progress: Steps) -> tuple[dict, 
                       pl.iterations, out=result)
         else:
             if args.ceiling:
-                precisions = sorted({choose_precision(configure(s, m, s.shadows, args.width, args.height, **pl.params),
-                                                      args.precision) for s in pl.scenes for m in pl.methods})
+                precisions = sorted({choose_precision(configure(s, pl.methods[0], s.shadows, args.width, args.height,
+                                                                **pl.params), args.precision) for s in pl.scenes})
                 result["ceiling"] = measure_ceiling(ctx, pl.scenes[0], pl.params, sorted({m.de for m in pl.methods}),
                                                     precisions)
                 progress.step("DE-throughput ceiling")
