@@ -11,6 +11,13 @@ uniform vec3  uLightPosition[3];   // world positions; light 0 casts the shadow
 uniform vec3  uLightColor[3];
 uniform float uShadowAlpha;        // SHADOW_EPSILON_ALPHA
 uniform float uPixelAngle;         // pixel footprint per unit distance: 2 tan(fov/2) / height
+// a shadow ray's own step budget: SHADOW_STEP_FACTOR x the view ray's (double builds, whose deep
+// zooms' rays leave the surface slowly: docs/shadow-bundles.md, "Steps")
+#ifdef SHADOW_STEP_FACTOR
+#define SHADOW_MAX_STEPS (SHADOW_STEP_FACTOR * uMaxSteps)
+#else
+#define SHADOW_MAX_STEPS uMaxSteps
+#endif
 
 // Listing 5.2's forward difference; its centre tap n = DE(p) is pass 2's last evaluation, so 3 new
 // taps. Offset e is a pixel's footprint at distance t (no finer detail is resolved there), floored
@@ -40,7 +47,7 @@ float shadowCalc(real3 p, vec3 normal, float hitThreshold, ShadowHint hint) {
     if (hint.stop.x >= 1.0) skips.y = tEnd + 1.0;
     if (hint.stop.y >= 1.0) skips.w = tEnd + 1.0;
 #ifdef SOFT_SHADOWS
-    return softShadow(origin, dir, tEnd, uShadowAlpha, uMaxSteps, skips, hint);   // soft_shadow.glsl
+    return softShadow(origin, dir, tEnd, uShadowAlpha, SHADOW_MAX_STEPS, skips, hint);   // soft_shadow.glsl
 #else
     rayReal t = 0.0;
     real d;
@@ -49,14 +56,14 @@ float shadowCalc(real3 p, vec3 normal, float hitThreshold, ShadowHint hint) {
         vec2 skip = k == 0 ? skips.xy : skips.zw;
         if (!(skip.y > skip.x)) continue;                 // no bundle
         if (t < skip.x) {
-            if (marchShadow(origin, dir, min(skip.x, tEnd), uShadowAlpha, uMaxSteps, t, steps, d)) return 0.0;
-            if (steps >= uMaxSteps || t < skip.x) return 1.0;   // out of steps, or past tEnd: a miss
+            if (marchShadow(origin, dir, min(skip.x, tEnd), uShadowAlpha, SHADOW_MAX_STEPS, t, steps, d)) return 0.0;
+            if (steps >= SHADOW_MAX_STEPS || t < skip.x) return 1.0;   // out of steps, or past tEnd: a miss
         }
         // inside the bundle's part: jump over it (the tile's shared march; none of this ray's steps)
         t = max(t, rayReal(skip.y));
         if (t > tEnd) return 1.0;
     }
-    return marchShadow(origin, dir, tEnd, uShadowAlpha, uMaxSteps, t, steps, d) ? 0.0 : 1.0;
+    return marchShadow(origin, dir, tEnd, uShadowAlpha, SHADOW_MAX_STEPS, t, steps, d) ? 0.0 : 1.0;
 #endif
 }
 

@@ -84,21 +84,23 @@ def light0_shadowed(ctx, scene, precision):
     return (off.color[..., :3].sum(-1) - on.color[..., :3].sum(-1)) > 1e-4, off
 
 
-@pytest.mark.parametrize("name", ["zoom-9", "zoom-12"])
+@pytest.mark.parametrize("name", ["zoom-6", "zoom-9", "zoom-12"])
 def test_deep_zoom_shadows_agree_with_a_cpu_march_to_the_light(ctx, name):
     """At 1e-9 and 1e-12 from the surface the DE grows about 0.13 per unit along light 0's rays (its
     gradient there is 0.19, not 1), so a ray needs 130-190 plain steps to reach the first point that
     passes the hit test, 3.8e-5 away: a plain ray runs out of its 50 and counts lit, on every pixel.
     The bundles' shared march reaches it for the whole tile and the ray spends none of its steps in
-    the bundle's part. Checked on hit pixels against app/analysis/reference_march.py (float64, its own
-    DE, 3000 steps, the scene's shadow alpha), which shares no code with the shaders."""
+    the bundle's part. At 1e-6 most rays must also cross a gap between the fine and the coarse bundle
+    on their own: with the view ray's 50 steps 8 % of the sampled rays ran out, with double's 4 x 50
+    (shadow_step_factor) none. Checked on hit pixels against app/analysis/reference_march.py
+    (float64, its own DE, 3000 steps, the scene's shadow alpha), which shares no code with the shaders."""
     from app.analysis.reference_march import reference_march
     s = small_scene(name, (96, 96), method="accel", shadows=True)
     dark, off = light0_shadowed(ctx, s, "double")
     c = s.camera
     dirs = cam.pixel_directions(c.eye, c.target, c.up, c.fov, s.width, s.height)
     j, i = np.nonzero(off.hit)
-    pick = slice(None, None, max(1, len(j) // 24))
+    pick = slice(None, None, max(1, len(j) // 48))
     j, i = j[pick], i[pick]
     p = np.asarray(c.eye) + off.depth[j, i, None].astype(np.float64) * dirs[j, i]
     light = np.asarray(s.lights[0].position, dtype=np.float64)

@@ -29,6 +29,15 @@ def marches_bundles(shadow_bundles: bool, precision: str) -> bool:
     return shadow_bundles or precision == "double"
 
 
+def shadow_step_factor(precision: str) -> int:
+    """A shadow ray's own step budget in view-ray budgets (shaders/shade.glsl SHADOW_STEP_FACTOR).
+    In double, the deep zooms' precision, 4: there the DE's gradient at the surface is about 0.19,
+    so a ray leaving the surface takes steps about 5x too short; with the view ray's 50 steps, 27 %
+    of zoom-6's shadow rays ran out (counted lit) on their own parts of the way, mostly in the gap
+    between the fine and the coarse bundle (docs/shadow-bundles.md, "Steps")."""
+    return 4 if precision == "double" else 1
+
+
 class PassPrograms:
     """Renderer's part: its programs, built on demand and recompiled when their files change."""
 
@@ -63,6 +72,8 @@ class PassPrograms:
                  "SHADOW_BLOCK_SIZE": SHADOW_BLOCK if shadow_accel else None, "SHADOW_BUNDLES": bundles,
                  "SHADOW_BUNDLE_SIZE": BUNDLE_TILE if bundles else None,
                  "SHADOW_BUNDLE_COARSE": BUNDLE_COARSE if bundles else None,
+                 "SHADOW_STEP_FACTOR": (shadow_step_factor(self.precision)
+                                        if scene.shadows and shadow_step_factor(self.precision) > 1 else None),
                  "SHADOW_OMEGA": (f"{self.shadow_omega:.4f}" if scene.shadows and self.shadow_omega
                                   and self.precision == "float" else None),
                  **look_defines(look_of(scene), scene.shadows)}   # app/model/look.py: trap colour, soft shadow, sRGB
