@@ -215,6 +215,25 @@ def test_an_interrupted_sweep_keeps_what_it_measured(tmp_path, capsys, monkeypat
     assert not any(p["pareto"] for p in data["sweep"]["points"] if p["cost"] is None)
 
 
+def test_a_table_interrupted_in_the_ceiling_writes_an_incomplete_file(tmp_path, capsys, monkeypatch):
+    """A stop while the ceiling probe runs, before any row: exit 130 and an empty table marked
+    incomplete, no traceback."""
+    from app.analysis.bench import cli as bench_cli
+
+    def interrupt(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(bench_cli, "measure_ceiling", interrupt)
+    out = tmp_path / "t.json"
+    assert main(["bench", "--scenes", "front", "--width", "16", "--height", "16", "--frames", "1",
+                 "--methods", "classic", "--passes", "compute", "--shadows", "on", "--no-flip", "--no-skips",
+                 "--out", str(out)]) == 130
+    text = capsys.readouterr()
+    assert "interrupted after 0 of" in text.err and "**Incomplete**" in text.out
+    data = json.loads(out.read_text())
+    assert data["complete"] is False and data["configurations"] == []
+
+
 def test_builds_multiply_methods_and_label_the_choice():
     built = methods.with_builds(methods.parse_methods("classic,accel3"), ["fragment", "compute"], ["trig"])
     assert [m.label for m in built] == ["classic/fragment", "accel3/fragment", "classic/compute", "accel3/compute"]

@@ -126,6 +126,7 @@ def _measure(args, pl: Plan, ctx, bench: Bench, progress: Steps) -> tuple[dict, 
             run_sweep(bench, pl.scenes, pl.methods, pl.shadow_modes[0], pl.params, pl.alphas, pl.sweep_steps,
                       pl.iterations, out=result)
         else:
+            result.update(configurations=[], references=[], skips=[])   # what a stop during the ceiling leaves
             if args.ceiling:
                 precisions = sorted({choose_precision(configure(s, pl.methods[0], s.shadows, args.width, args.height,
                                                                 **pl.params), args.precision) for s in pl.scenes})
