@@ -68,12 +68,12 @@ class PassPrograms:
                  "ACCELERATION_BLOCK_SIZE": block if accelerated else None}
         shadow_accel = scene.shadows and self.accelerate_shadows and self.precision == "float"
         bundles = scene.shadows and marches_bundles(self.shadow_bundles, self.precision)
+        shadow_steps = shadow_step_factor(self.precision)
         shade = {**common, **shading, "SHADOWS": scene.shadows, "SHADOW_ACCELERATED": shadow_accel,
                  "SHADOW_BLOCK_SIZE": SHADOW_BLOCK if shadow_accel else None, "SHADOW_BUNDLES": bundles,
                  "SHADOW_BUNDLE_SIZE": BUNDLE_TILE if bundles else None,
                  "SHADOW_BUNDLE_COARSE": BUNDLE_COARSE if bundles else None,
-                 "SHADOW_STEP_FACTOR": (shadow_step_factor(self.precision)
-                                        if scene.shadows and shadow_step_factor(self.precision) > 1 else None),
+                 "SHADOW_STEP_FACTOR": shadow_steps if scene.shadows and shadow_steps > 1 else None,
                  "SHADOW_OMEGA": (f"{self.shadow_omega:.4f}" if scene.shadows and self.shadow_omega
                                   and self.precision == "float" else None),
                  **look_defines(look_of(scene), scene.shadows)}   # app/model/look.py: trap colour, soft shadow, sRGB
