@@ -11,13 +11,12 @@ uniform vec3  uLightPosition[3];   // world positions; light 0 casts the shadow
 uniform vec3  uLightColor[3];
 uniform float uShadowAlpha;        // SHADOW_EPSILON_ALPHA
 uniform float uPixelAngle;         // pixel footprint per unit distance: 2 tan(fov/2) / height
-// a shadow ray's own step budget: SHADOW_STEP_FACTOR x the view ray's (double builds, whose deep
+// a shadow ray's own step budget: SHADOW_STEP_FACTOR x the view ray's (4 in double builds, whose deep
 // zooms' rays leave the surface slowly: docs/shadow-bundles.md, "Steps")
-#ifdef SHADOW_STEP_FACTOR
-#define SHADOW_MAX_STEPS (SHADOW_STEP_FACTOR * uMaxSteps)
-#else
-#define SHADOW_MAX_STEPS uMaxSteps
+#ifndef SHADOW_STEP_FACTOR
+#define SHADOW_STEP_FACTOR 1
 #endif
+#define SHADOW_MAX_STEPS (SHADOW_STEP_FACTOR * uMaxSteps)
 
 // Listing 5.2's forward difference; its centre tap n = DE(p) is pass 2's last evaluation, so 3 new
 // taps. Offset e is a pixel's footprint at distance t (no finer detail is resolved there), floored
