@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from app.gpu.renderer import Renderer, accel_dtype
-from app.gpu.riding import ring_count
+from app.reference.riding import ring_count
 from app.gpu.shaders import load
 from conftest import small_scene
 

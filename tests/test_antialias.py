@@ -12,7 +12,7 @@ import pytest
 from app.gpu.antialias import Accumulator, render_image, sample_offsets, strata
 from app.output.images import write_frame
 from app.model.look import LOOKS, Look
-from app.analysis.metrics import flip, hit_mask_disagreement
+from app.measure.metrics import flip, hit_mask_disagreement
 from app.output.poster import render_poster
 from app.gpu.renderer import Renderer
 from conftest import render, small_scene

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from app.model import camera as cam
-from app.model import de as cpu_de
+from app.reference import de as cpu_de
 from app.cli import main
 from app.model.params import ParameterError, scene_from_dict
 from conftest import render, small_scene
@@ -69,7 +69,7 @@ def test_de_ao_darkens_crevices_not_open_surface(ctx):
 
 # -- exhausted rays ----------------------------------------------------------------------------------
 def cpu_best_candidate_march(eye, dirs, p):
-    """The rule written anew, in float64 on the CPU (app/model/de.py's DE): march as Eq. 5.4 from t = 0 to
+    """The rule written anew, in float64 on the CPU (app/reference/de.py's DE): march as Eq. 5.4 from t = 0 to
     the hit region's exit; a ray out of steps inside it shows the evaluated point of smallest DE/t.
     Returns (depth, exhausted); depth = +inf on a miss."""
     radius = cpu_de.hit_region_radius(p.power, p.alpha, eye)

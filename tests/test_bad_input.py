@@ -16,7 +16,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from app import errors
-from app.analysis.bench import markdown, measure, plot
+from app.measure.bench import markdown, measure, plot
 from app.cli import main
 from app.cli.commands import build_parser
 from app.model.params import PARAMETERS, ParameterError, load_scene, parse_vector

@@ -11,9 +11,9 @@ import time
 
 import pytest
 
-from app.analysis.bench import measure, methods, plot, sweep
+from app.measure.bench import measure, methods, plot, sweep
 from app.gpu import frame_timing
-from app.analysis import metrics
+from app.measure import metrics
 from app.cli import main
 from app.gpu.renderer import Frame
 
@@ -175,7 +175,7 @@ def test_bad_arguments_are_user_errors(capsys):
 
 
 def test_methods_may_carry_a_riding_factor():
-    from app.analysis.bench.methods import configure, parse_methods
+    from app.measure.bench.methods import configure, parse_methods
     from app.errors import UserError
     from app.model.params import PARAMETERS, load_scene
 
@@ -218,7 +218,7 @@ def test_an_interrupted_sweep_keeps_what_it_measured(tmp_path, capsys, monkeypat
 def test_a_table_interrupted_in_the_ceiling_writes_an_incomplete_file(tmp_path, capsys, monkeypatch):
     """A stop while the ceiling probe runs, before any row: exit 130 and an empty table marked
     incomplete, no traceback."""
-    from app.analysis.bench import cli as bench_cli
+    from app.measure.bench import cli as bench_cli
 
     def interrupt(*args, **kwargs):
         raise KeyboardInterrupt
@@ -305,8 +305,8 @@ def _iterations(points: np.ndarray, power: float, iterations: int, escape: float
 def test_ceiling_probe_counts_evaluations_and_iterations_per_second(gl_context):
     """The probe's rates, and its iterations per evaluation against a float64 count of the same
     points' orbits that shares no code with the shader (within 0.3 %: orbits at the escape radius)."""
-    from app.gpu.ceiling import de_throughput
-    from app.model.de import radii
+    from app.measure.ceiling import de_throughput
+    from app.reference.de import radii
     from app.model.params import load_scene
     scene = load_scene("front")
     p = scene.params
@@ -330,14 +330,14 @@ def test_ceiling_probe_in_double_runs_the_double_build(gl_context, monkeypatch):
     """The double render's ceiling: the probe's DE in double iterates as the float one does (the same
     orbits, all iterations on the saturated points, the divergent points' count within 0.3 % of the
     float64 count above), and the bench keys it apart from float's."""
-    from app.analysis.bench.table import ceiling_key
-    from app.gpu.ceiling import de_throughput
+    from app.measure.bench.table import ceiling_key
+    from app.measure.ceiling import de_throughput
     from app.model.params import ParameterError
-    from app.model.de import radii
+    from app.reference.de import radii
     from app.model.params import load_scene
     scene = load_scene("front")
     p = scene.params
-    import app.gpu.ceiling as ceiling
+    import app.measure.ceiling as ceiling
     built = []
     compiled = ceiling._compiled
     monkeypatch.setattr(ceiling, "_compiled", lambda ctx, s, name, defines, shader_dir:
@@ -358,8 +358,8 @@ def test_latency_probe_chains_full_and_escaping_evaluations(gl_context):
     """The latency probe's two chains: every saturated evaluation runs all its iterations, the
     escaping points take as many as a float64 count of their orbits (no shared code) says, and the
     fit gives time = per evaluation + per iteration x iterations for both chains."""
-    from app.gpu.ceiling import de_latency
-    from app.model.de import radii
+    from app.measure.ceiling import de_latency
+    from app.reference.de import radii
     from app.model.params import load_scene
     scene = load_scene("front")
     p = scene.params
@@ -380,8 +380,8 @@ def test_latency_probe_chains_full_and_escaping_evaluations(gl_context):
 def test_frames_are_compared_with_the_fastest_point_set_of_the_probe():
     """The `iterations/s of ceiling` column divides by the most iterations per second of the three
     point sets, whichever it is, and the table says which one that was."""
-    from app.analysis.bench.markdown import ceiling_markdown
-    from app.analysis.bench.table import add_ceiling_fractions
+    from app.measure.bench.markdown import ceiling_markdown
+    from app.measure.bench.table import add_ceiling_fractions
     probe = {"coherent": 4e9, "coherent_iterations": 8e9, "coherent_iterations_per_evaluation": 2.0,
              "divergent": 1e9, "divergent_iterations": 2e9, "divergent_iterations_per_evaluation": 2.0,
              "saturated": 2e9, "saturated_iterations": 20e9, "saturated_iterations_per_evaluation": 10.0,
@@ -402,7 +402,7 @@ def test_frames_are_compared_with_the_fastest_point_set_of_the_probe():
 def test_a_sweep_renders_each_method_with_its_own_build(tmp_path, monkeypatch):
     """--passes/--de in a sweep change what is rendered, not only the labels: every measured
     configuration is rendered by a renderer of its method's build."""
-    from app.analysis.bench.measure import Bench
+    from app.measure.bench.measure import Bench
     builds = []
     original = Bench.measure
 

@@ -6,7 +6,7 @@ import dataclasses
 import numpy as np
 
 from app.model import camera as cam
-from app.model import mandelbox
+from app.reference import mandelbox
 from app.model.look import LOOKS, THESIS
 from conftest import render, small_scene
 

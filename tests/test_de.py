@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from app.model.de import BOUND_MARGIN, HIT_BOUND_RATIO, de, de_listing_2_1, escape_radius
+from app.reference.de import BOUND_MARGIN, HIT_BOUND_RATIO, de, de_listing_2_1, escape_radius
 from app.gpu.de_probe import gpu_de
 from app.model.params import RenderParams, bound_radius
 
@@ -75,7 +75,7 @@ def test_an_orbit_that_never_escapes_pairs_z_and_dr_of_the_same_iterate(rng):
 @pytest.mark.parametrize("params", [RenderParams(), RenderParams(power=3.0, iterations=20, bailout=16.0),
                                     RenderParams(power=12.5, iterations=4), RenderParams(iterations=1)])
 def test_gpu_de_matches_cpu_de(ctx, rng, params):
-    """shaders/fractals/mandelbulb.glsl and app/model/de.py agree (float32 GPU vs float64 CPU). Near and inside the set
+    """shaders/fractals/mandelbulb.glsl and app/reference/de.py agree (float32 GPU vs float64 CPU). Near and inside the set
     the iteration is chaotic and float32 orbits drift from float64 ones, so values are compared
     where the point is clearly outside (DE > 0.05) and signs (inside/outside) everywhere."""
     pts = rng.uniform(-1.6, 1.6, (2000, 3))

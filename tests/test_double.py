@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 
 from app.gpu import precision_choice as pc
-from app.analysis import stress_deep as sd
+from app.measure import stress_deep as sd
 from app.view import deep_zoom as vdz
 from app.model import zoom
 from app.cli import main
-from app.model.de import de
+from app.reference.de import de
 from app.gpu.de_probe import gpu_de_double
 from app.output.images import read_image
 from app.view.navigation import MIN_DE, Navigator
@@ -45,7 +45,7 @@ def test_zoom_scene_files_are_the_computed_cameras(name):
 
 
 def test_double_de_is_good_to_a_fraction_of_an_ulp_and_needs_its_double_log(ctx):
-    """1e-11 around the surface point: the double build's DE against app/model/de.py in 80-bit extended
+    """1e-11 around the surface point: the double build's DE against app/reference/de.py in 80-bit extended
     precision is within half an ulp of |p| (median); with float's log (FLOAT_LOG) it is 100x off."""
     rng = np.random.default_rng(3)
     pts = np.asarray(zoom.front_surface_point()) + rng.normal(size=(2048, 3)) * 1e-11
@@ -87,7 +87,7 @@ def test_float_fails_at_the_same_views(deep_rows):
 
 
 def test_auto_is_float_where_float_suffices_and_double_where_it_runs_out(tmp_path):
-    """The auto image is the float image where app/analysis/precision.py's check is silent, bit for bit (EXR:
+    """The auto image is the float image where app/reference/precision.py's check is silent, bit for bit (EXR:
     colour, depth and steps), and the double image where it warns."""
     images = {}
     for scene in ("front", "zoom-6"):

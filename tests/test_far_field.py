@@ -2,7 +2,7 @@
 independent expectation puts it, not on the ball |p| = R.
 
 The expectations share nothing with the renderer's bound logic:
-- app/analysis/reference_march.py: a float64 march with its own plain escape-time DE (large escape radius,
+- app/reference/march.py: a float64 march with its own plain escape-time DE (large escape radius,
   no far-field rule, no far radius, no bounding ball, not the scene's bailout);
 - the polar axis, in closed form: on the positive z axis the bulb's map is the real map
   w -> w^p + c (theta = 0 stays 0), bounded for c > 0 exactly while w = w^p + c has a fixed point,
@@ -18,10 +18,10 @@ import pytest
 
 from app.model import camera as cam
 from app.cli import main
-from app.model.de import BOUND_MARGIN, FAR_RADIUS_MIN_FACTOR, far_radius, radii
+from app.reference.de import BOUND_MARGIN, FAR_RADIUS_MIN_FACTOR, far_radius, radii
 from app.output.images import read_image
 from app.model.params import Camera, RenderParams, Scene, bound_radius, load_scene
-from app.analysis.reference_march import mask_disagreement, reference_frame, reference_march
+from app.reference.march import mask_disagreement, reference_frame, reference_march
 from conftest import render
 
 SIZE = 48

@@ -10,7 +10,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "bench"))
 
 from lockstep_counts import lockstep, measure  # noqa: E402
 
-from app.analysis.bench.methods import configure, parse_methods  # noqa: E402
+from app.measure.bench.methods import configure, parse_methods  # noqa: E402
 from app.gpu.renderer import Renderer  # noqa: E402
 from app.model.params import load_scene  # noqa: E402
 

@@ -13,7 +13,7 @@ import pytest
 
 from app.model import camera as cam
 from app.cli import main
-from app.model.de import radii
+from app.reference.de import radii
 from app.output.images import read_image
 from app.model.look import LOOKS, THESIS, Look, look_from_json
 from app.model.params import ParameterError, load_scene, scene_from_dict

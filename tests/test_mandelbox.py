@@ -1,5 +1,5 @@
 """The second fractal (issue 11): a Mandelbox through the same passes. Its GLSL DE agrees with the
-float64 CPU DE of app/model/mandelbox.py, its renders agree with a float64 CPU march, a scene
+float64 CPU DE of app/reference/mandelbox.py, its renders agree with a float64 CPU march, a scene
 selects it by the key `fractal`, and the Mandelbulb's programs do not change."""
 
 import dataclasses
@@ -12,7 +12,7 @@ from app.gpu.de_probe import gpu_de
 from app.gpu.renderer import de_defines
 from app.gpu.shaders import load
 from app.model import camera as cam
-from app.model import mandelbox
+from app.reference import mandelbox
 from app.model.params import ParameterError, RenderParams, load_scene, scene_from_dict
 from conftest import render, small_scene
 

@@ -16,7 +16,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from app.gpu import march_relaxation as mr
-from app.analysis.reference_march import mask_disagreement, reference_frame
+from app.reference.march import mask_disagreement, reference_frame
 from app.gpu.renderer import Renderer, accel_dtype
 from conftest import render, small_scene
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from app.model import camera as cam
-from app.model.de import de, march
+from app.reference.de import de, march
 from app.view.navigation import (MAX_STEP_FRACTION, MIN_DE, POLE_MARGIN, SPEED_RANGE, Navigator, orbit,
                             step_length)
 from app.model.params import Camera, RenderParams, load_scene

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from app.model import camera as cam
-from app.model.de import de
+from app.reference.de import de
 from app.view.navigation import FOV_RANGE, Navigator
 from app.model.params import Camera, load_scene
 

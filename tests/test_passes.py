@@ -1,15 +1,15 @@
 """The paths through the renderer draw the same image: compute passes 2 and 3 against the thesis'
 fragment passes (bit for bit), and the trig-free DE for integer powers against the trig DE (both
 judged against an independent float64 march on the CPU, app/precision.march_float64, whose DE is
-app/model/de.py's trigonometric float64 formula and shares no code with shaders/fractals/bulb_power.glsl)."""
+app/reference/de.py's trigonometric float64 formula and shares no code with shaders/fractals/bulb_power.glsl)."""
 
 import numpy as np
 import pytest
 
-from app.model.de import de as de_float64
+from app.reference.de import de as de_float64
 from app.gpu.de_probe import gpu_de
 from app.model.params import RenderParams
-from app.analysis.precision import march_float64
+from app.reference.precision import march_float64
 from app.gpu.renderer import de_defines
 from conftest import render, small_scene
 

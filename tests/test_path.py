@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from app.model import camera as cam
-from app.model.de import de, radii
+from app.reference.de import de, radii
 from app.model.params import Camera, ParameterError, load_scene
 from app.output.path import (MAX_TURN_RATE, Flight, append_keyframe, camera_quaternion, catmull_rom, load_path,
                       path_from_dict, quaternion_axes, slerp)
@@ -70,7 +70,7 @@ def test_speed_scales_with_the_de_at_the_camera():
     ratio = np.linalg.norm(np.diff(eyes, axis=0), axis=1) * 30 / de(middles)
     d = de(middles)
     assert d.max() / d.min() > 15
-    # the DE jumps where it switches to the exact far-field bound |p| - R (app/model/de.py): skip that frame
+    # the DE jumps where it switches to the exact far-field bound |p| - R (app/reference/de.py): skip that frame
     far = radii(8.0, 2.0)["uFarRadius"]
     r = np.linalg.norm(eyes, axis=1)
     straddles = (r[1:] > far) != (r[:-1] > far)

@@ -67,7 +67,7 @@ def test_tiles_in_any_order_and_an_aborted_poster_leaves_nothing(ctx, tmp_path):
     rects = tile_grid(60, 60, (30, 30))
     r = Renderer(ctx, 30, 30)
     try:
-        from app.output.poster import tile_pixels
+        from app.output.tasks import tile_pixels
         pixels = {rect: tile_pixels(r, scene, rect, "png") for rect in rects}
     finally:
         r.release()

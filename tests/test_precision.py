@@ -6,8 +6,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from app.analysis import precision as pr
-from app.analysis import stress
+from app.measure.depth_noise import measure_depth_noise
+from app.reference import precision as pr
+from app.measure import stress
 from app.model.params import Camera, RenderParams, load_scene
 from app.gpu.renderer import Renderer
 
@@ -26,7 +27,7 @@ def test_float32_ulp():
 
 
 def test_front_surface_point_is_on_the_centre_ray_and_the_surface():
-    from app.model.de import de
+    from app.reference.de import de
     p = np.asarray(pr.FRONT_CENTRE_SURFACE)
     assert 0 <= de(p) < 1e-6
     v = p - np.asarray(FRONT.camera.eye)
@@ -73,7 +74,7 @@ def test_renders_degrade_where_the_check_warns_and_not_where_it_is_silent(ctx):
     (t pixel_angle = 2 n) the float32 render's median depth error is well below half a pixel, ten
     times nearer well above; the check is silent at the first (when alpha t > n there too) and
     warns at the second."""
-    noise = pr.measure_depth_noise(ctx)
+    noise = measure_depth_noise(ctx)
     assert noise >= pr.float32_ulp(0.87) / 4
     size = 32
     footprint_limit = noise / (pr.MAX_DEPTH_ERROR_PX * pr.pixel_angle(zoomed(1.0, size=size)))

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from app.model.camera import pixel_directions
-from app.model.de import de, march
+from app.reference.de import de, march
 from app.model.params import builtin_scenes
 from conftest import render, small_scene
 
@@ -93,7 +93,7 @@ def test_accel_never_tunnels_behind_classic(frames):
 
 
 def test_gpu_depth_matches_cpu_march_along_the_documented_ray(frames):
-    """The README's camera convention and the GPU's agree: a float64 CPU march (app/model/de.py) along
+    """The README's camera convention and the GPU's agree: a float64 CPU march (app/reference/de.py) along
     camera.pixel_directions finds the GPU's depth and hit on most pixels (silhouettes and grazing
     rays may differ, float32 vs float64)."""
     scene = small_scene("front")
@@ -134,7 +134,7 @@ def test_riding_factor_trades_saved_evaluations_for_fewer_passed_features(gl_con
     surface classic shows (a fine float64 march confirms the surface) and saves fewer evaluations."""
     import dataclasses
 
-    from app.analysis import stress, stress_walk
+    from app.measure import stress, stress_walk
     from app.gpu.renderer import Renderer
 
     r = Renderer(gl_context, 128, 128, count_de_evaluations=True)

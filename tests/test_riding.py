@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from app.gpu import riding
+from app.reference import riding
 from app.gpu.shaders import load
 
 
@@ -118,7 +118,7 @@ def test_sin_theta_is_precise_for_tiny_angles():
 
 
 def test_gpu_riding_functions_match_numpy(ctx, rng, shader_copy):
-    """shaders/riding.glsl computes what app/gpu/riding.py computes (float32 vs float64)."""
+    """shaders/riding.glsl computes what app/reference/riding.py computes (float32 vs float64)."""
     n = 4096
     r_prev = rng.uniform(0.01, 2.0, n)
     r_cur = r_prev * rng.uniform(0.01, 2.1, n)

@@ -1,6 +1,6 @@
 """Shadow bundles (docs/shadow-bundles.md, shaders/shadow_bundle.comp): the part of a shadow ray a
 bundle lets pass 3 skip holds no point where the ray's march could stop, checked with the float64
-DE of app/model/de.py (which shares no code with the shaders); the image is the plain shadow
+DE of app/reference/de.py (which shares no code with the shaders); the image is the plain shadow
 rays' image where those do not run out of steps; at a deep zoom, where plain rays do run out, the
 shadows are those of an independent float64 march to the light. Double builds always march bundles
 (app/gpu/pass_programs.py marches_bundles)."""
@@ -13,7 +13,7 @@ import pytest
 from app.gpu.pass_programs import BUNDLE_COARSE, BUNDLE_TILE
 from app.gpu.renderer import Renderer
 from app.model import camera as cam
-from app.model.de import de as de_float64
+from app.reference.de import de as de_float64
 from conftest import render, small_scene
 
 
@@ -92,9 +92,9 @@ def test_deep_zoom_shadows_agree_with_a_cpu_march_to_the_light(ctx, name):
     The bundles' shared march reaches it for the whole tile and the ray spends none of its steps in
     the bundle's part. At 1e-6 most rays must also cross a gap between the fine and the coarse bundle
     on their own: with the view ray's 50 steps 8 % of the sampled rays ran out, with double's 4 x 50
-    (shadow_step_factor) none. Checked on hit pixels against app/analysis/reference_march.py
+    (shadow_step_factor) none. Checked on hit pixels against app/reference/march.py
     (float64, its own DE, 3000 steps, the scene's shadow alpha), which shares no code with the shaders."""
-    from app.analysis.reference_march import reference_march
+    from app.reference.march import reference_march
     s = small_scene(name, (96, 96), method="accel", shadows=True)
     dark, off = light0_shadowed(ctx, s, "double")
     c = s.camera

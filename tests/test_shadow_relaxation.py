@@ -1,14 +1,14 @@
 """Over-relaxed shadow rays (Renderer(shadow_omega=...), shaders/shadow_march.glsl,
 docs/shadow-relaxation.md): fewer DE evaluations in pass 3, the image as the plain shadow rays draw
 it but for a few marginal pixels, and no less accurate than them against a dense float64 march of
-the same shadow rays with the reference DE of app/analysis/reference_march.py (no shared code)."""
+the same shadow rays with the reference DE of app/reference/march.py (no shared code)."""
 
 import dataclasses
 
 import numpy as np
 import pytest
 
-from app.analysis.reference_march import reference_de
+from app.reference.march import reference_de
 from app.gpu.renderer import Renderer
 from app.model import camera as cam
 from app.model.params import load_scene

@@ -1,6 +1,6 @@
 """Every skip leaves the image exactly as it is without it, for any camera and any alpha.
 
-The skips (app/analysis/bench/cli.py SKIPS) and the benchmark-only defines that turn them off:
+The skips (app/measure/bench/cli.py SKIPS) and the benchmark-only defines that turn them off:
 - the bounding ball (DISABLE_BOUNDING_SKIP marches every ray to a far ball of 1000 R instead): rays
   that miss the ball of the hit region (shaders/march.glsl hitRegionRadius, docs/de-far-field.md)
   cost no DE evaluation, and marches end where they leave it;
@@ -25,7 +25,7 @@ import pytest
 
 from app.model import camera as cam
 from app.model.params import Camera, RenderParams, Scene
-from app.analysis.precision import FRONT_CENTRE_SURFACE
+from app.reference.precision import FRONT_CENTRE_SURFACE
 from app.gpu.renderer import Renderer
 
 SIZE = 16

@@ -1,5 +1,5 @@
 """The penumbra term of shaders/soft_shadow.glsl, Quilez's k d / t, and his improved variant, checked
-in float64 on the CPU (app/model/de.py's DE) for light 1's shadow rays from the front view's surface.
+in float64 on the CPU (app/reference/de.py's DE) for light 1's shadow rays from the front view's surface.
 
 The penumbra the technique approximates is min over the ray of k DE(p(t)) / t: the narrowest DE
 cone seen from the shaded point. The reference takes that minimum densely (t in steps of 1e-3 up
@@ -11,7 +11,7 @@ term that is closer; docs/soft-shadows.md gives the numbers."""
 import numpy as np
 
 from app.model import camera as cam
-from app.model.de import de, march_rays
+from app.reference.de import de, march_rays
 from app.model.params import RenderParams, load_scene
 
 K = 8.0

@@ -1,4 +1,4 @@
-"""Numerical stability end to end (CI-sized, llvmpipe): every stress case of app/analysis/stress.py renders
+"""Numerical stability end to end (CI-sized, llvmpipe): every stress case of app/measure/stress.py renders
 without NaN or Inf and shows the bulb where a float64 march of the same rays puts it; tiling is
 invisible; accel does not tunnel through thin features that classic shows."""
 
@@ -7,9 +7,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from app.analysis import stress, stress_walk
+from app.measure import stress, stress_walk
 from app.model.params import Camera, RenderParams, Scene, bound_radius
-from app.analysis.precision import march_float64, measure_depth_noise
+from app.measure.depth_noise import measure_depth_noise
+from app.reference.precision import march_float64
 from app.gpu.renderer import Frame, Renderer
 
 SIZE = 24
@@ -140,7 +141,7 @@ def test_stress_methods_are_accel_only(capsys):
 def test_the_parameter_box_walk_finds_a_wrong_image(ctx, renderer, monkeypatch):
     """A corner of the walk passes; with the far radius of the code before the fix (min(2R, bailout),
     = R at power 2, bailout 2) the walk reports the sphere it drew."""
-    from app.model import de
+    from app.reference import de
 
     rows = stress_walk.parameter_box_walk(renderer, 16, powers=(2.0, 16.0), bailouts=(2.0, 64.0), iterations=(10,))
     assert len(rows) == 2 * 2 * 2 * 2 and not any(r["failures"] for r in rows)

@@ -21,12 +21,12 @@ import pytest
 
 from app.model import camera as cam
 from app.cli import commands as cli
-from app.model.de import de, march
+from app.reference.de import de, march
 from app.gpu.de_probe import gpu_de
 from app.output.images import read_image
 from app.view.navigation import MIN_DE, SPEED_RANGE, orbit
 from app.model.params import RenderParams, load_scene, scene_from_dict
-from app.analysis.precision import march_rays
+from app.reference.precision import march_rays
 from app.gpu.renderer import Renderer
 from app.view.bindings import POLL_INTERVAL_S, bindings_markdown
 from app.view.viewer import Viewer
@@ -266,7 +266,7 @@ def test_camera_cannot_pass_into_the_surface(open_viewer):
     assert np.isfinite(frame.color).all()
     centre = frame.depth[SIZE // 2 - 2:SIZE // 2 + 2, SIZE // 2 - 2:SIZE // 2 + 2]
     # 1e-4 from the surface some rays run out of their 50 steps: the float64 march of the same rays
-    # (app/analysis/precision.py) says which, and the image agrees with it
+    # (app/reference/precision.py) says which, and the image agrees with it
     c = viewer.current_scene().camera
     rays = cam.pixel_directions(c.eye, c.target, c.up, c.fov, SIZE, SIZE)[SIZE // 2 - 2:SIZE // 2 + 2,
                                                                           SIZE // 2 - 2:SIZE // 2 + 2]

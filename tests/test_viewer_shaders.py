@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from app.cli import commands as cli
-from app.model.de import de
+from app.reference.de import de
 from app.gpu.shaders import SHADER_DIR
 from test_viewer import display, hold, open_viewer, step_until, window_gl  # noqa: F401  (fixtures)
 
@@ -94,7 +94,7 @@ def test_after_an_edit_to_de_glsl_the_navigation_flies_on_the_gpu_de_or_says_it_
 def test_the_viewer_flies_the_box_by_its_own_de(open_viewer):
     """`view --scene box`: the window shows the Mandelbox, the navigation's DE is the box's float64
     DE (its CPU mirror, the shipped file), and w flies by Eq. 5.3 with it."""
-    from app.model import mandelbox
+    from app.reference import mandelbox
 
     viewer = open_viewer("--scene", "box")
     assert viewer.current_scene().fractal == "mandelbox" and viewer.de_source == "CPU mirror"
@@ -111,7 +111,7 @@ def test_a_scene_file_saved_with_another_fractal_switches_the_view(open_viewer, 
     the navigation's DE is that fractal's mirror."""
     import json
 
-    from app.model import mandelbox
+    from app.reference import mandelbox
     from app.model.params import load_scene
 
     path = tmp_path / "mine.json"

@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from app.gpu.riding import ring_count
+from app.reference.riding import ring_count
 
 
 def accel_dtype(block: int) -> np.dtype:

@@ -7,7 +7,7 @@ from app.gpu.march_relaxation import relaxation_defines
 from app.gpu.specialisation import de_defines
 from app.gpu.precision_choice import precision_defines
 from app.gpu.program import Program
-from app.gpu.riding import THETA_SAFETY
+from app.reference.riding import THETA_SAFETY
 from app.gpu.shaders import ShaderError
 from app.model.look import look_defines, look_of
 from app.model.shading import shading_defines

@@ -4,13 +4,13 @@
 PRECISION_DOUBLE (shaders/precision.glsl): the eye is a double uniform, and hit points, the
 march's ray parameter, the DE and the normal's finite differences are double; directions, the
 riding test and shading stay float (docs/double-precision.md derives which steps need double).
-`auto` renders in double exactly where app/analysis/precision.py's check says float32 runs out,
+`auto` renders in double exactly where app/reference/precision.py's check says float32 runs out,
 else float, so the image is the float image wherever float suffices.
 
 Double needs the trig-free DE of an integer power of the Mandelbulb (GLSL has no double acos,
 atan, pow, sin, cos): a non-integer power, or another fractal, in double is refused with one line
 (`ParameterError`). The zoom scenes are app/model/zoom.py, the viewer's state app/view/deep_zoom.py,
-the stress cases app/analysis/stress_deep.py.
+the stress cases app/measure/stress_deep.py.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from app.model.fractals import DEFAULT as DEFAULT_FRACTAL
 from app.model.params import ParameterError, Scene
 
 PRECISIONS = ("float", "double", "auto")
-#: warn once the depth error reaches this fraction of a pixel (app/analysis/precision.py's MAX_DEPTH_ERROR_PX)
+#: warn once the depth error reaches this fraction of a pixel (app/reference/precision.py's MAX_DEPTH_ERROR_PX)
 MAX_DEPTH_ERROR_PX = 0.5
 #: the depth noise of the double build in ulps of |p|: one, the rounding of a hit point eye + t dir
 #: (the double DE itself is good to 0.04 ulps of |p| median, 0.13 at the 99th percentile, 1e-11 from
@@ -75,8 +75,8 @@ def float64_ulp(x: float) -> float:
 
 def resolution_limit(scene: Scene, precision: str) -> float:
     """The surface distance below which `precision` cannot resolve this view (exact arithmetic for
-    float, as app/analysis/precision.py; DOUBLE_NOISE_ULPS ulps of the world coordinates for double)."""
-    from app.analysis import precision as pr
+    float, as app/reference/precision.py; DOUBLE_NOISE_ULPS ulps of the world coordinates for double)."""
+    from app.reference import precision as pr
     if precision == "float":
         return pr.resolution_limit(scene)
     n = DOUBLE_NOISE_ULPS * float64_ulp(max(float(np.linalg.norm(scene.camera.eye)), 0.5))
@@ -84,9 +84,9 @@ def resolution_limit(scene: Scene, precision: str) -> float:
 
 
 def float_runs_out(scene: Scene) -> bool:
-    """app/analysis/precision.py's check: float32 cannot resolve this view (the eye inside the set is no
+    """app/reference/precision.py's check: float32 cannot resolve this view (the eye inside the set is no
     matter of precision: every pixel hits at 0 either way)."""
-    from app.analysis.precision import check_precision
+    from app.reference.precision import check_precision
     warning = check_precision(scene)
     return warning is not None and not warning.startswith("the eye is inside")
 
@@ -107,7 +107,7 @@ def choose_precision(scene: Scene, requested: str) -> str:
 def precision_message(scene: Scene, used: str) -> str | None:
     """One sentence for stderr naming the precision in use and the depth it resolves, where it
     matters: float where float runs out, double wherever it is used. None where float suffices."""
-    from app.analysis.precision import check_precision, nearest_surface
+    from app.reference.precision import check_precision, nearest_surface
     if used == "float":
         warning = check_precision(scene)
         if warning is None or warning.startswith("the eye is inside"):

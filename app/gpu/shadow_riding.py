@@ -5,7 +5,7 @@ Each ball is shrunk to
     r'_j = f r_j - alpha_s max(D - t_j + r_j, 0)
 (f: the riding factor in the near field, 1 in the far field; alpha_s: the shadow rays' hit factor;
 D: the farthest start of the block's shadow rays from L), and chapter 4's neck test and far exit
-(app/gpu/riding.py) run on the chain of shrunk balls. A point q of a secondary line through L, within
+(app/reference/riding.py) run on the chain of shrunk balls. A point q of a secondary line through L, within
 the returned distance of L, then lies in a shrunk ball j, so its DE is at least
 r_j - |q - c_j| >= alpha_s (D - t_j + r_j) >= alpha_s |q - O| for any start O of the block within D
 of L: the unaccelerated shadow march from O would not stop there.
@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.gpu.riding import far_exit, neck_passes
+from app.reference.riding import far_exit, neck_passes
 
 
 def shadow_riding_distance(ts, rs, far_field, riding_factor, shadow_alpha, farthest, sin_theta, cos_theta):

@@ -11,8 +11,8 @@ from typing import Callable
 
 import numpy as np
 
-from app.model import de as bulb
-from app.model import mandelbox
+from app.reference import de as bulb
+from app.reference import mandelbox
 
 DEFAULT = "mandelbulb"
 
@@ -24,7 +24,7 @@ class Fractal:
     radii: Callable       # RenderParams -> {uniform name: value} of the bounding radii
 
 
-# the Mandelbulb's entries look app/model/de.py up at each call (tests patch its radii)
+# the Mandelbulb's entries look app/reference/de.py up at each call (tests patch its radii)
 FRACTALS = {
     "mandelbulb": Fractal("mandelbulb", lambda pos, p: bulb.de(pos, p.power, p.iterations, p.bailout),
                           lambda p: bulb.radii(p.power, p.bailout)),

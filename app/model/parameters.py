@@ -70,7 +70,7 @@ PARAMETERS: dict[str, Parameter] = {p.name: p for p in [
               "exponent p of the Mandelbulb z -> z^p + c (Listing 2.1)", "uPower"),
     Parameter("bailout", "Bailout", float, 2.0, 2.0, 64.0,
               "escape radius of the iteration in the distance estimator (at least the far radius, at most "
-              "10^(18/power) where float32 would overflow: app/model/de.py escape_radius)", None),
+              "10^(18/power) where float32 would overflow: app/reference/de.py escape_radius)", None),
     Parameter("riding_factor", "(ours)", float, 0.8, 0.5, 1.0,
               "accel: secondary rays ride in balls of radius riding_factor x DE; below 1 allows for the DE "
               "over-estimating near the set (fewer rays pass thin features, fewer evaluations saved)",
@@ -123,3 +123,12 @@ RenderParams.__module__ = __name__      # pickled by reference (Ray tasks), like
 def uniform_values(params) -> dict:
     """The shader uniforms that carry `params` (a RenderParams): {uniform name: value}."""
     return {spec.uniform: getattr(params, spec.name) for spec in PARAMETERS.values() if spec.uniform}
+
+def bound_radius(power: float) -> float:
+    """Radius of a ball that contains the power-p Mandelbulb (for p > 1).
+
+    If |c| = R > 2^(1/(p-1)) then |z2| >= R^p - R = R (R^(p-1) - 1) > R and by induction
+    |z_n| grows geometrically, so c escapes (|z^p| = |z|^p holds for the bulb's power map, so
+    the Mandelbrot argument carries over unchanged).
+    """
+    return 2.0 ** (1.0 / (power - 1.0))

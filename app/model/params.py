@@ -14,22 +14,14 @@ from pathlib import Path
 import numpy as np
 
 from app.model.parameters import BLOCK_SIZES, METHODS, PARAMETERS, PIXEL_WORK_GROUP, WORK_GROUP, \
-    Parameter, ParameterError, RenderParams, parameter_table_markdown, short_repr  # noqa: F401 (importable here)
+    Parameter, ParameterError, RenderParams, bound_radius, parameter_table_markdown, short_repr  # noqa: F401 (importable here)
 
+from app.model.fractals import FRACTALS
 from app.model.look import look_from_json
 from app.model.shading import DEFAULT_AO, DEFAULT_EXHAUSTED, check_ao, check_exhausted, check_refine_hits
 
 SCENE_DIR = Path(__file__).parent / "scenes"
 
-
-def bound_radius(power: float) -> float:
-    """Radius of a ball that contains the power-p Mandelbulb (for p > 1).
-
-    If |c| = R > 2^(1/(p-1)) then |z2| >= R^p - R = R (R^(p-1) - 1) > R and by induction
-    |z_n| grows geometrically, so c escapes (|z^p| = |z|^p holds for the bulb's power map, so
-    the Mandelbrot argument carries over unchanged).
-    """
-    return 2.0 ** (1.0 / (power - 1.0))
 
 
 @dataclass
@@ -90,7 +82,6 @@ class Scene:
         check_ao(self.ao)
         check_exhausted(self.exhausted)
         check_refine_hits(self.refine_hits)
-        from app.model.fractals import FRACTALS     # here: fractals imports de, which imports this module
         if self.fractal not in FRACTALS:
             raise ParameterError(f"fractal must be one of {', '.join(FRACTALS)}, got {short_repr(self.fractal)}")
         if self.method not in METHODS:

@@ -92,7 +92,7 @@ TARGET_MASK_AGREEMENT_PCT = 99.9
 
 
 def meets_target(error_vs_classic: dict | None) -> bool | None:
-    """Whether an accel-vs-classic comparison (app.analysis.metrics.compare) meets FLIP <= TARGET_FLIP and
+    """Whether an accel-vs-classic comparison (app.measure.metrics.compare) meets FLIP <= TARGET_FLIP and
     hit-mask agreement >= TARGET_MASK_AGREEMENT_PCT; None where there is none (classic itself) or
     FLIP was not computed (the mask alone is then not the whole target)."""
     if not error_vs_classic or error_vs_classic.get("flip") is None:

@@ -1,6 +1,6 @@
 """The deep-zoom scenes of issue 13 (zoom-6, zoom-9, zoom-12; app/model/scenes/): the front view's
 camera moved along its own view ray to `depth` world units in front of the surface point on that ray
-(`front_surface_point`, the DE's zero found by float64 bisection of app/model/de.py's DE), looking
+(`front_surface_point`, the DE's zero found by float64 bisection of app/reference/de.py's DE), looking
 at it."""
 
 from __future__ import annotations
@@ -19,9 +19,9 @@ ZOOM_DEPTHS = {"zoom-6": 1e-6, "zoom-9": 1e-9, "zoom-12": 1e-12}
 
 @lru_cache(maxsize=4)
 def front_surface_point(iterations: int = 10) -> tuple[float, ...]:
-    """The first zero of app/model/de.py's DE (power 8, bailout 2) on the front view's centre ray, by
+    """The first zero of app/reference/de.py's DE (power 8, bailout 2) on the front view's centre ray, by
     float64 bisection to the last bit: the point where the ray enters the bulb."""
-    from app.model.de import de
+    from app.reference.de import de
     front = load_scene("front")
     eye = np.asarray(front.camera.eye, np.float64)
     f = cam.normalize(np.subtract(front.camera.target, front.camera.eye))

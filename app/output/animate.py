@@ -22,8 +22,9 @@ import time
 from pathlib import Path
 
 from app.output.atomic import write_text
+from app.output.tasks import frame_attributes, render_frame  # noqa: F401 (importable here)
 from app.output.video import VIDEO_SUFFIXES, encode_video
-from app.cli import commands as cli
+from app import flags
 from app.errors import UserError
 from app.gpu.antialias import render_image
 from app.gpu.precision_choice import add_precision_argument, choose_precision
@@ -38,22 +39,6 @@ _FRAME_NAME = re.compile(r"^frame-\d+\.(png|exr)$")
 
 def frame_name(index: int, count: int, fmt: str) -> str:
     return f"frame-{index:0{max(5, len(str(count - 1)))}d}.{fmt}"
-
-
-def frame_attributes(scene: Scene) -> dict:
-    """Metadata of a frame file: the scene it shows, as `mandelbulb render` writes it."""
-    return {"mandelbulb:scene": scene.to_json()}
-
-
-def render_frame(renderer, scene: Scene, out: Path) -> bool:
-    """Render one frame to `out` unless it is there already (a finished frame, e.g. of an earlier
-    attempt of the same task); returns whether it rendered. The file appears complete or not at all."""
-    from app.output.images import write_frame
-
-    if out.exists():
-        return False
-    write_frame(render_image(renderer, scene), out, frame_attributes(scene))   # the look's samples
-    return True
 
 
 # -- planning -------------------------------------------------------------------------------------
@@ -183,7 +168,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--gpu", type=int, default=0, help="EGL device index (single process)")
     p.add_argument("--passes", choices=("auto", "fragment", "compute"), default="auto",
                    help="passes 2 and 3 as fragment or compute shaders (as for render; the same image)")
-    cli.add_ray_argument(p, "frames")
+    flags.add_ray_argument(p, "frames")
     add_look_arguments(p)   # app/model/look.py: the look of every frame (default: artist, as render)
     shading.add_arguments(p)   # --ao, --exhausted, --refine-hits for every frame
     add_precision_argument(p)  # per frame: auto is double where float32 runs out

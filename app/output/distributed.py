@@ -133,7 +133,7 @@ def describe_worker() -> str:
 
 def frame_task(index: int, scene, out: str, fallback_device: int, passes: str = "auto"):
     """Render frame `index` into `out` unless it is there; (index, pid, rendered, device)."""
-    from app.output.animate import render_frame
+    from app.output.tasks import render_frame
 
     renderer = worker_renderer(fallback_device, scene.width, scene.height, passes)
     rendered = render_frame(renderer, scene, Path(out))
@@ -142,7 +142,7 @@ def frame_task(index: int, scene, out: str, fallback_device: int, passes: str = 
 
 def tile_task(scene, rect, fmt: str, fallback_device: int, passes: str = "auto"):
     """The pixels of one poster tile, as the file stores them; (rect, pixels, pid, device)."""
-    from app.output.poster import tile_pixels
+    from app.output.tasks import tile_pixels
 
     x0, y0, x1, y1 = rect
     renderer = worker_renderer(fallback_device, x1 - x0, y1 - y0, passes)

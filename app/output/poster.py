@@ -21,10 +21,10 @@ import numpy as np
 import OpenImageIO as oiio
 
 from app.errors import UserError
-from app.gpu.antialias import render_image
 from app.model.look import describe_look
 from app.output.atomic import AtomicFile
-from app.output.images import ImageError, frame_to_imagebuf, image_format
+from app.output.tasks import tile_pixels
+from app.output.images import ImageError, image_format
 from app.model.params import Scene
 
 
@@ -38,15 +38,6 @@ def tile_grid(width: int, height: int, tile: tuple[int, int]) -> list[tuple[int,
     tw, th = tile
     return [(x0, y0, min(x0 + tw, width), min(y0 + th, height))
             for y0 in range(0, height, th) for x0 in range(0, width, tw)]
-
-
-def tile_pixels(renderer, scene: Scene, rect, fmt: str) -> np.ndarray:
-    """Render one tile and return its pixels as the file stores them: (h, w, 3) uint8 for PNG,
-    (h, w, 6) float32 for EXR, converted exactly as app/output/images.py converts a whole frame."""
-    x0, y0, x1, y1 = rect
-    renderer.resize(x1 - x0, y1 - y0)
-    buf = frame_to_imagebuf(render_image(renderer, scene, origin=(x0, y0)), fmt)   # the look's samples
-    return buf.get_pixels(oiio.UINT8 if fmt == "png" else oiio.FLOAT)
 
 
 class PosterWriter:

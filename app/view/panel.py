@@ -193,7 +193,7 @@ class Panel:
         imgui.text(f"zoom depth x{view.zoom_depth():.3g}   float32 limit DE {limit:.2g}")
         self._tooltip("zoom depth: how much larger the nearby surface looks than from the scene's camera "
                       "(ratio of the DEs at the two eyes x ratio of tan(fov/2)); the limit: nearer than "
-                      "this to the surface, a pixel is smaller than float32's depth noise (app/analysis/precision.py)")
+                      "this to the surface, a pixel is smaller than float32's depth noise (app/reference/precision.py)")
         if view.renderer.precision == "double":   # app/gpu/precision_choice.py
             from app.gpu.precision_choice import resolution_limit
             imgui.text(f"precision double, limit DE {resolution_limit(view.current_scene(), 'double'):.2g}")

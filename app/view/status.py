@@ -12,7 +12,7 @@ from pathlib import Path
 import moderngl
 import numpy as np
 
-from app.analysis.precision import resolution_limit
+from app.reference.precision import resolution_limit
 from app.gpu.de_probe import gpu_de, probe_program
 from app.gpu.pass_programs import marches_bundles
 from app.model import fractals
@@ -63,7 +63,7 @@ class Status:
 
     @property
     def de_source(self) -> str:
-        """Where the navigation's DE comes from: "CPU mirror" (app/model/de.py; fractals/mandelbulb.glsl is the shipped one),
+        """Where the navigation's DE comes from: "CPU mirror" (app/reference/de.py; fractals/mandelbulb.glsl is the shipped one),
         "GPU" (fractals/mandelbulb.glsl or its DE was edited: the shader's own DE at the point, app/gpu/de_probe.py) or "stale" (it
         was edited and its DE does not run on the GPU, so the mirror of the shipped one stands in)."""
         return {"cpu": "CPU mirror", "gpu": "GPU", "stale": "stale"}[self._de_mode]
@@ -88,7 +88,7 @@ class Status:
         return self.de_at(np.asarray(self.home.eye)) / here * lens
 
     def float32_limit(self) -> float:
-        """The surface distance below which this view cannot be resolved in float32 (app/analysis/precision.py,
+        """The surface distance below which this view cannot be resolved in float32 (app/reference/precision.py,
         exact float32 arithmetic; a GPU's built-ins only make it larger)."""
         return resolution_limit(self.current_scene())
 
@@ -116,7 +116,7 @@ class Status:
             self._de_program = None
 
     def de_at(self, point) -> float:
-        """DE at a point by the fractal's float64 mirror (app/model/de.py of shaders/fractals/mandelbulb.glsl;
+        """DE at a point by the fractal's float64 mirror (app/reference/de.py of shaders/fractals/mandelbulb.glsl;
         tests/test_viewer.py checks it against the shader's own value at the camera). Not the GPU's
         float32 value: within 1e-3 of the surface the iteration is chaotic and float32 orbits drift
         (measured on llvmpipe: typically 1e-5, at worst 1e-3 off, sometimes positive inside the set),

@@ -22,7 +22,7 @@ from app.view.window import PANEL_IMPORT_ERROR, glfw, no_gl_sentence, open_windo
 import moderngl  # noqa: E402
 import numpy as np  # noqa: E402
 
-from app.cli import commands as cli  # noqa: E402
+from app import flags  # noqa: E402
 from app.errors import UserError  # noqa: E402
 from app.gpu.context import REQUIRED_GL, describe  # noqa: E402
 from app.gpu.renderer import Renderer  # noqa: E402
@@ -248,7 +248,7 @@ class Viewer(Input, Status, HotReload, Captures, Refining):
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    cli.add_scene_arguments(parser)
+    flags.add_scene_arguments(parser)
     parser.add_argument("--vsync", action=argparse.BooleanOptionalAction, default=True,
                         help="wait for the display's refresh (toggle with v)")
     parser.add_argument("--captures", default="captures", help="folder for screenshots (key c)")
@@ -277,7 +277,7 @@ def _target_ms(text: str) -> float:
 
 
 def run(args) -> int:
-    scene = cli.scene_from_args(args)
+    scene = flags.scene_from_args(args)
     shader_dir = Path(args.shaders) if args.shaders else SHADER_DIR
     if not shader_dir.is_dir():
         raise UserError(f"--shaders {args.shaders!r} is not a folder; make one with "

@@ -28,15 +28,13 @@ measures n for the GPU at hand, and `mandelbulb stress` reports the resulting zo
 
 from __future__ import annotations
 
-import dataclasses
-import math
 
 import numpy as np
 
 from app.model import camera as cam
 from app.model import fractals
-from app.model.de import march_rays
-from app.model.params import Camera, Scene
+from app.reference.de import march_rays
+from app.model.params import Scene
 
 #: warn once the expected depth error reaches this fraction of a pixel footprint (case 1)
 MAX_DEPTH_ERROR_PX = 0.5
@@ -129,35 +127,6 @@ def check_precision(scene: Scene, measured_noise: float | None = None) -> str | 
                 f"is below the rounding noise {n:.2g} of the world coordinates; raise --alpha to at "
                 f"least {n / t:.2g} or move back")
     return None
-
-
-def measure_depth_noise(ctx, *, size: int = 32) -> float:
-    """Median absolute depth error (world units) of this GPU's float32 render against the float64
-    march, at deep zooms onto the front view's centre surface point (0.01 and 0.001 away)."""
-    from app.model.params import RenderParams, load_scene
-    from app.gpu.renderer import Renderer
-
-    base = load_scene("front")
-    c = base.camera
-    f = cam.normalize(np.subtract(c.target, c.eye))
-    surface = np.asarray(FRONT_CENTRE_SURFACE)
-    errors = []
-    r = Renderer(ctx, size, size)      # one renderer (and one compile) for both distances
-    try:
-        for delta in (1e-2, 1e-3):
-            eye = surface - delta * f
-            scene = dataclasses.replace(base, camera=Camera(eye=tuple(eye), target=tuple(surface), up=c.up,
-                                                            fov=c.fov), params=RenderParams(steps=300),
-                                        method="classic", shadows=False, width=size, height=size)
-            r.render(scene)
-            frame = r.read()
-            ref, _ = march_float64(scene)
-            both = np.isfinite(ref) & np.isfinite(frame.depth)
-            errors.append(np.abs(frame.depth[both].astype(np.float64) - ref[both]))
-    finally:
-        r.release()
-    err = np.concatenate(errors)
-    return float(np.median(err)) if err.size else math.inf
 
 
 #: a surface point (float64 DE 2e-10) on the front view's centre ray (the first sign change of the

@@ -9,9 +9,9 @@ import math
 
 import numpy as np
 
-from app.analysis.bench.markdown import fnum
-from app.analysis.bench.measure import Bench, de_per_pixel
-from app.analysis.bench.methods import Method, configure, reference_scene
+from app.measure.bench.markdown import fnum
+from app.measure.bench.measure import Bench, de_per_pixel
+from app.measure.bench.methods import Method, configure, reference_scene
 from app.model.params import PARAMETERS, Scene
 
 

@@ -8,10 +8,10 @@ import itertools
 
 import numpy as np
 
-from app.analysis.bench.methods import configure
-from app.analysis.precision import FRONT_CENTRE_SURFACE, check_precision, march_float64
-from app.analysis.reference_march import mask_disagreement, reference_frame
-from app.analysis.stress import MASK_TOLERANCE_PCT, TUNNELLED_MAX_FRACTION, compare_methods, looking_at, power_view, \
+from app.measure.bench.methods import configure
+from app.reference.precision import FRONT_CENTRE_SURFACE, check_precision, march_float64
+from app.reference.march import mask_disagreement, reference_frame
+from app.measure.stress import MASK_TOLERANCE_PCT, TUNNELLED_MAX_FRACTION, compare_methods, looking_at, power_view, \
     sample_pixels
 from app.model import camera as cam
 from app.model.params import PARAMETERS, Camera, RenderParams, Scene, load_scene

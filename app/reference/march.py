@@ -1,6 +1,6 @@
 """An independent expectation of where the bulb is: a float64 march on the CPU that shares none of
 the renderer's bound logic (no far-field rule |p| - R, no far radius, no bounding ball, not the
-scene's bailout). The stress run (app/analysis/stress.py) and the tests compare the GPU's hit mask with it.
+scene's bailout). The stress run (app/measure/stress.py) and the tests compare the GPU's hit mask with it.
 
 The distance estimate (`reference_de`) is Listing 2.1's formula 0.5 ln(r) r / dr, written anew: a
 plain escape-time loop of the scene's iteration count with a large escape radius
@@ -19,7 +19,7 @@ is more than |p| > alpha t, and it cannot hit again. A ray still marching after
 `REFERENCE_MAX_STEPS` steps is undecided: the comparison leaves it out.
 
 It is coarse on purpose (float64, no acceleration, ~1 s for 48 x 48 pixels): it answers "is the
-bulb where the renderer draws it", not "to the last ulp" (app/analysis/precision.py does that).
+bulb where the renderer draws it", not "to the last ulp" (app/reference/precision.py does that).
 """
 
 from __future__ import annotations

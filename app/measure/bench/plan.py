@@ -8,12 +8,12 @@ import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from app.analysis import metrics
-from app.analysis.bench.methods import SHADOW_RAYS, Method, parse_methods, split_list, sweep_values, with_builds
-from app.analysis.bench.notes import SKIPS
-from app.analysis.bench import plot as plotting
-from app.analysis.bench.sweep import ERROR_METRICS
-from app.analysis.results import check_target
+from app.measure import metrics
+from app.measure.bench.methods import SHADOW_RAYS, Method, parse_methods, split_list, sweep_values, with_builds
+from app.measure.bench.notes import SKIPS
+from app.measure.bench import plot as plotting
+from app.measure.bench.sweep import ERROR_METRICS
+from app.measure.results import check_target
 from app.errors import UserError
 from app.gpu.march_relaxation import RELAXATIONS
 from app.gpu.renderer import DE_KINDS, PASS_TYPES

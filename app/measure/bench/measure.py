@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.analysis import metrics
-from app.analysis.bench.methods import shadow_ray_options
+from app.measure import metrics
+from app.measure.bench.methods import shadow_ray_options
 from app.gpu.frame_timing import time_frames
 from app.model.params import Scene
 from app.progress import Steps

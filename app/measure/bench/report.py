@@ -6,12 +6,12 @@ from __future__ import annotations
 import dataclasses
 import sys
 
-from app.analysis.bench import plot as plotting
-from app.analysis.bench.markdown import sweep_markdown, table_markdown
-from app.analysis.bench.methods import describe_reference, reference_params
-from app.analysis.bench.notes import IDLE_NOTE
-from app.analysis.bench.sweep import aggregate_sweep, defaults_verdict
-from app.analysis.results import gpu_info, write_json
+from app.measure.bench import plot as plotting
+from app.measure.bench.markdown import sweep_markdown, table_markdown
+from app.measure.bench.methods import describe_reference, reference_params
+from app.measure.bench.notes import IDLE_NOTE
+from app.measure.bench.sweep import aggregate_sweep, defaults_verdict
+from app.measure.results import gpu_info, write_json
 from app.model.params import RenderParams
 
 NOTES = ["speedup_vs_classic_pct = 100 (classic median ms / median ms - 1), as Table 6.1's 'speed up'",

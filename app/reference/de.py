@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.model.params import bound_radius
+from app.model.parameters import bound_radius
 
 TINY = 1e-30
 #: the bounding ball used to skip rays is this much larger than bound_radius (hit shells

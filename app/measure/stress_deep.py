@@ -8,18 +8,18 @@ import math
 
 import numpy as np
 
-from app.analysis.stress import sample_pixels
+from app.measure.stress import sample_pixels
 from app.model.params import Scene
 from app.model.zoom import ZOOM_DEPTHS, zoom_scene
 
 
 def compare_with_reference(frame, scene: Scene, depth: float, i=None, j=None, reference=None) -> dict:
-    """A render against the float64 reference march (app/analysis/reference_march.py) of the same rays:
+    """A render against the float64 reference march (app/reference/march.py) of the same rays:
     hit-mask agreement over settled pixels (both decided: the reference within its steps, the
     render a hit or a miss with steps to spare), the median |t - t_ref| / depth over pixels hit in
     both (depth: the camera-to-surface distance), NaN/Inf counts. Pixels (i, j): all by default;
     `reference`: reference_frame(scene, i, j) where already computed."""
-    from app.analysis.reference_march import reference_frame
+    from app.reference.march import reference_frame
     if i is None:
         j, i = np.mgrid[0:scene.height, 0:scene.width]
     ref, decided = reference if reference is not None else reference_frame(scene, i=i, j=j)
@@ -58,7 +58,7 @@ def stress_deep_zoom(renderer, size: int, sample: int = 48, progress=None) -> li
     """`mandelbulb stress`'s deep-zoom cases: the zoom scenes at size x size with shadows, classic,
     accel3 and accel5, in double (checked: deep_zoom_failures) and in float (reported: where float
     fails), against the reference march on an at most sample x sample grid of their pixels."""
-    from app.analysis.reference_march import reference_frame
+    from app.reference.march import reference_frame
     rows = []
     before = renderer.precision
     for name, depth in ZOOM_DEPTHS.items():

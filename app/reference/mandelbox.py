@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from app.model.de import BOUND_MARGIN, HIT_BOUND_RATIO
+from app.reference.de import BOUND_MARGIN, HIT_BOUND_RATIO
 
 SCALE = 2.0
 MIN_RADIUS = 0.5

@@ -1,10 +1,10 @@
-"""The stress cases of `mandelbulb stress` (app/analysis/stress_cli.py) and their checks: numerical
+"""The stress cases of `mandelbulb stress` (app/measure/stress_cli.py) and their checks: numerical
 stability over extreme cameras, parameters and image sizes.
 
 Every case renders with the real renderer and checks (`check_frame`):
 - no NaN or Inf in the colour, no NaN or negative depth, step counts in [0, max steps];
 - the bulb is where it should be: the hit mask agrees with the reference march on the CPU
-  (app/analysis/reference_march.py: float64, its own escape-time DE with a large escape radius, no far-field
+  (app/reference/march.py: float64, its own escape-time DE with a large escape radius, no far-field
   rule and no bounding ball, so it shares none of the code's bound logic; at up to SAMPLE x SAMPLE
   pixels) on all but `MASK_TOLERANCE_PCT` of them, and where check_precision (with the GPU's
   measured depth noise) calls the view resolvable, the median relative depth error is below
@@ -32,8 +32,8 @@ import numpy as np
 
 from app.model import camera as cam
 from app.model.params import Camera, RenderParams, Scene, bound_radius, load_scene
-from app.analysis.precision import FRONT_CENTRE_SURFACE, check_precision
-from app.analysis.reference_march import mask_disagreement, reference_frame
+from app.reference.precision import FRONT_CENTRE_SURFACE, check_precision
+from app.reference.march import mask_disagreement, reference_frame
 
 SAMPLE = 48
 MASK_TOLERANCE_PCT = 5.0
@@ -210,7 +210,7 @@ def compare_methods(classic, accel, scene: Scene) -> dict:
     helps (50 -> 43 on 480 llvmpipe views); riding in balls of k x DE does (`riding_factor`; README:
     1.9e-4 of hits at k = 1, 2.0e-5 at k = 0.75, where classic passes accel's surfaces as often)."""
 
-    from app.model.de import de
+    from app.reference.de import de
 
     c, a = classic.depth.astype(np.float64), accel.depth.astype(np.float64)
     p = scene.params

@@ -31,12 +31,12 @@ import datetime
 import signal
 import sys
 
-from app.analysis.bench import report
-from app.analysis.bench.measure import Bench
-from app.analysis.bench.methods import configure, method_variants
-from app.analysis.bench.plan import Plan, flip_kinds, plan
-from app.analysis.bench.sweep import ERROR_METRICS, SWEEP_ALPHA, SWEEP_ITERATIONS, SWEEP_STEPS, run_sweep
-from app.analysis.bench.table import add_ceiling_fractions, measure_ceiling, run_table
+from app.measure.bench import report
+from app.measure.bench.measure import Bench
+from app.measure.bench.methods import configure, method_variants
+from app.measure.bench.plan import Plan, flip_kinds, plan
+from app.measure.bench.sweep import ERROR_METRICS, SWEEP_ALPHA, SWEEP_ITERATIONS, SWEEP_STEPS, run_sweep
+from app.measure.bench.table import add_ceiling_fractions, measure_ceiling, run_table
 from app.gpu.precision_choice import add_precision_argument, choose_precision
 from app.model import shading
 from app.model.params import PARAMETERS
@@ -97,7 +97,7 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
-    from app.analysis.precision import measure_depth_noise
+    from app.measure.depth_noise import measure_depth_noise
     from app.gpu.context import headless_context
 
     pl = plan(args, DEFAULT_SCENES)

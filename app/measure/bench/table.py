@@ -7,10 +7,10 @@ import dataclasses
 
 import numpy as np
 
-from app.analysis.bench.markdown import fnum
-from app.analysis.bench.measure import Bench, de_per_pixel, speedup, speedup_on
-from app.analysis.bench.methods import Method, configure, method_variants, reference_scene
-from app.analysis.bench.notes import SKIPS
+from app.measure.bench.markdown import fnum
+from app.measure.bench.measure import Bench, de_per_pixel, speedup, speedup_on
+from app.measure.bench.methods import Method, configure, method_variants, reference_scene
+from app.measure.bench.notes import SKIPS
 from app.gpu.pass_programs import marches_bundles
 from app.model import shading
 from app.model.params import ParameterError, Scene
@@ -81,10 +81,10 @@ def shadow_rays_run(asked: str, precision: str) -> str:
 
 
 def measure_ceiling(ctx, scene: Scene, params: dict, des: list[str], precisions=("float",)) -> dict:
-    """DE evaluations and iterations per second of the probe (app/gpu/ceiling.py), per DE kind and
+    """DE evaluations and iterations per second of the probe (app/measure/ceiling.py), per DE kind and
     precision (`ceiling_key`), at the table's parameters; a DE kind that has no build in a precision
     (a non-integer power in double) is left out."""
-    from app.gpu.ceiling import de_throughput
+    from app.measure.ceiling import de_throughput
     s = dataclasses.replace(scene, params=dataclasses.replace(scene.params, **params))
     out = {}
     for precision in precisions:

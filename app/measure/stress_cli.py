@@ -1,6 +1,6 @@
 """`mandelbulb stress`: numerical stability over extreme cameras, parameters and image sizes (the
-cases and checks: app/analysis/stress.py; the walk, the views and the zoom limit:
-app/analysis/stress_walk.py); JSON of every result, the failures on stdout."""
+cases and checks: app/measure/stress.py; the walk, the views and the zoom limit:
+app/measure/stress_walk.py); JSON of every result, the failures on stdout."""
 
 from __future__ import annotations
 
@@ -8,12 +8,13 @@ import dataclasses
 import time
 from pathlib import Path
 
-from app.analysis.bench.methods import parse_methods
-from app.analysis.precision import measure_depth_noise, resolution_limit
-from app.analysis.results import check_target, gpu_info, write_json
-from app.analysis.stress import Case, check_frame, stability_cases
-from app.analysis.stress_deep import deep_zoom_summary, stress_deep_zoom
-from app.analysis.stress_walk import WALK_BAILOUTS, WALK_ITERATIONS, WALK_POWERS, compare_over_views, \
+from app.measure.bench.methods import parse_methods
+from app.measure.depth_noise import measure_depth_noise
+from app.reference.precision import resolution_limit
+from app.measure.results import check_target, gpu_info, write_json
+from app.measure.stress import Case, check_frame, stability_cases
+from app.measure.stress_deep import deep_zoom_summary, stress_deep_zoom
+from app.measure.stress_walk import WALK_BAILOUTS, WALK_ITERATIONS, WALK_POWERS, compare_over_views, \
     parameter_box_walk, random_views, tunnelling_summary, zoom_limit_measurement
 from app.errors import UserError
 from app.model.params import load_scene
@@ -49,7 +50,7 @@ def run(args) -> int:
     renderer = Renderer(ctx, args.size, args.size)
     steps = Steps(0, "stress")
     results = []
-    # hook: the deep-zoom cases of issue 13 (app/analysis/stress_deep.py), in double against the float64 march
+    # hook: the deep-zoom cases of issue 13 (app/measure/stress_deep.py), in double against the float64 march
     deep = stress_deep_zoom(renderer, args.size, progress=steps.step)
     references = {}   # a view's float64 march, shared by its methods
     for case in stability_cases(args.size) if full else []:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from app.analysis.bench.notes import CLOCKS_NOTE, IDLE_NOTE
+from app.measure.bench.notes import CLOCKS_NOTE, IDLE_NOTE
 from app.model import shading
 
 
@@ -46,7 +46,7 @@ def ceiling_markdown(ceiling: dict) -> str:
                           f"{probe[k + '_iterations_per_evaluation']:.2f} per evaluation)"
                           for k in ("saturated", "coherent", "divergent") if k in probe)
         parts.append(f"DE {de}: {rates}; ceiling: {probe.get('ceiling_kind') or '-'}")
-    return ("Ceiling (`app/gpu/ceiling.py`; GPU timer queries, `-` where the driver's are not trusted), "
+    return ("Ceiling (`app/measure/ceiling.py`; GPU timer queries, `-` where the driver's are not trusted), "
             "iterations of the fractal's map per second: " + "; ".join(parts)
             + ". `iterations/s of ceiling` is each frame's iterations per second over the ceiling's.")
 

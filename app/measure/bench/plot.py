@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from app.analysis.bench.sweep import defaults_verdict, mark_pareto
+from app.measure.bench.sweep import defaults_verdict, mark_pareto
 from app.errors import UserError
 from app.output.atomic import atomic_path
 

@@ -1,0 +1,36 @@
+"""One unit of a render's work, shared by the local loops (app/output/animate.py, poster.py) and the Ray
+workers (app/output/distributed.py): a flight's frame into its file, a poster's tile into pixels."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import OpenImageIO as oiio
+
+from app.gpu.antialias import render_image
+from app.model.params import Scene
+from app.output.images import frame_to_imagebuf, write_frame
+
+
+def frame_attributes(scene: Scene) -> dict:
+    """Metadata of a frame file: the scene it shows, as `mandelbulb render` writes it."""
+    return {"mandelbulb:scene": scene.to_json()}
+
+
+def render_frame(renderer, scene: Scene, out: Path) -> bool:
+    """Render one frame to `out` unless it is there already (a finished frame, e.g. of an earlier
+    attempt of the same task); returns whether it rendered. The file appears complete or not at all."""
+    if out.exists():
+        return False
+    write_frame(render_image(renderer, scene), out, frame_attributes(scene))   # the look's samples
+    return True
+
+
+def tile_pixels(renderer, scene: Scene, rect, fmt: str) -> np.ndarray:
+    """Render one tile and return its pixels as the file stores them: (h, w, 3) uint8 for PNG,
+    (h, w, 6) float32 for EXR, converted exactly as app/output/images.py converts a whole frame."""
+    x0, y0, x1, y1 = rect
+    renderer.resize(x1 - x0, y1 - y0)
+    buf = frame_to_imagebuf(render_image(renderer, scene, origin=(x0, y0)), fmt)   # the look's samples
+    return buf.get_pixels(oiio.UINT8 if fmt == "png" else oiio.FLOAT)
