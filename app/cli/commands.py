@@ -16,7 +16,7 @@ from app.errors import UserError
 from app.gpu.precision_choice import add_precision_argument
 from app.model import shading
 from app.model.look import add_look_arguments, describe_look, look_from_args
-from app.model.params import METHODS, PARAMETERS, Camera, ParameterError, RenderParams, Scene, load_scene, parse_vector
+from app.model.params import METHODS, PARAMETERS, Camera, ParameterError, RenderParams, Scene, builtin_scenes, load_scene, parse_vector
 
 
 class _Parser(argparse.ArgumentParser):
@@ -30,7 +30,7 @@ def _flag(name: str) -> str:
 
 def add_scene_arguments(p: argparse.ArgumentParser) -> None:
     """The flags shared by render, view and bench: scene, size, method, parameters, camera."""
-    p.add_argument("--scene", default="front", help="built-in scene name or path to a .json scene file")
+    p.add_argument("--scene", default="front", help=f"built-in scene ({', '.join(builtin_scenes())}) or path to a .json scene file")
     p.add_argument("--width", type=int, help="image width in pixels (scene's default: 960)")
     p.add_argument("--height", type=int, help="image height in pixels (scene's default: 960)")
     p.add_argument("--method", choices=METHODS, help="classic: one ray per pixel; accel: the thesis' method")
