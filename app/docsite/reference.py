@@ -154,7 +154,8 @@ def layout_markdown(root: Path = ROOT) -> str:
         for f in sorted(pkg.glob("*.py")):
             if f.name == "__init__.py":
                 continue
-            lines.append(f"| `{f.name}` | {_cell(module_summary(f))} |")
+            summary = module_summary(f) or (f"`python -m {rel.replace('/', '.')}`" if f.name == "__main__.py" else "")
+            lines.append(f"| `{f.name}` | {_cell(summary)} |")
         lines.append("")
     for folder in (root / "shaders", root / "shaders" / "fractals"):
         files = sorted(p for p in folder.iterdir() if p.suffix in (".glsl", ".comp", ".frag", ".vert"))

@@ -160,7 +160,7 @@ def _interrupt(signum, frame):
 
 # -- command --------------------------------------------------------------------------------------
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("path", help="camera path file (.json): keyframes, see the README's 'Path files'")
+    p.add_argument("path", help="camera path file (.json): keyframes, see docs/guide/files.md")
     p.add_argument("--fps", type=float, default=30.0, help="frames per second of the flight (default 30)")
     p.add_argument("--out", required=True,
                    help="folder for frame-NNNNN.png (or .exr), or a video file .mp4/.mkv/.mov (needs PyAV)")
