@@ -10,11 +10,18 @@ nothing generated is committed.
 from __future__ import annotations
 
 import re
+import sys
+from pathlib import Path
 
 from mkdocs.exceptions import PluginError
 from mkdocs.structure.files import File
 
-from app.docsite import reference, results
+# the site documents the tree this hook is in: its `app` comes first, whatever else is installed
+_TREE = str(Path(__file__).resolve().parents[2])
+if _TREE not in sys.path:
+    sys.path.insert(0, _TREE)
+
+from app.docsite import reference, results  # noqa: E402
 
 ROOT = reference.ROOT
 
