@@ -31,8 +31,15 @@ PICTURES = ("captures/samples/*.png", "captures/panel.png")
 MARKER = re.compile(r"<!-- generated: ([a-z-]+) -->")
 
 
+def _runs() -> list[results.Run]:
+    try:
+        return results.load_runs()
+    except results.ResultsError as e:
+        raise PluginError(str(e)) from None
+
+
 def on_config(config):
-    runs = results.load_runs()
+    runs = _runs()
     section = ["results/index.md", *({r.name: f"results/{r.name}.md"} for r in runs)]
     for i, entry in enumerate(config["nav"] or []):
         if isinstance(entry, dict) and "Results" in entry:
@@ -44,10 +51,7 @@ def on_config(config):
 
 
 def on_files(files, config):
-    try:
-        runs = results.load_runs()
-    except results.ResultsError as e:
-        raise PluginError(str(e)) from None
+    runs = _runs()
     files.append(File.generated(config, "results/index.md", content=results.index_page(runs)))
     for run in runs:
         page, assets = results.run_page(run)
