@@ -27,17 +27,6 @@ bool marchBestCandidate(real3 origin, vec3 dir, float tEnd, float alpha, int max
     float tRegionIn, tRegionEnd;
     vec3 o = vec3(origin);
     if (!ballInterval(o, dir, hitRegionRadius(o, alpha), tRegionIn, tRegionEnd)) tRegionEnd = -1.0;
-#ifdef MARCH_RELAXATION
-    // the relaxed step rules (float only): marchRelaxed keeps the candidates of its evaluations
-    gCandidateEnd = tRegionEnd;
-    gBestT = -1.0;
-    gBestRatio = 3.0e38;
-    if (marchRelaxed(origin, dir, tEnd, alpha, maxSteps, t, steps, d)) return true;
-    if (steps < maxSteps || gBestT < 0.0 || gExhaustedEnd > tRegionEnd) return false;   // left, or none
-    t = gBestT;
-    d = gBestD;
-    return true;
-#else
     rayReal bestT = -1.0;
     real bestD = 0.0;
     float bestRatio = 3.0e38;
@@ -59,5 +48,4 @@ bool marchBestCandidate(real3 origin, vec3 dir, float tEnd, float alpha, int max
     t = bestT;
     d = bestD;
     return true;
-#endif
 }

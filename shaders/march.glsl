@@ -48,20 +48,13 @@ bool boundingInterval(vec3 origin, vec3 dir, out float tIn, out float tOut) {
     return boundingInterval(origin, dir, uAlpha, tIn, tOut);
 }
 
-#ifdef MARCH_RELAXATION
-#include "march_relaxed.glsl"
-#endif
-
 // Marches from parameter t, with `steps` DE evaluations already spent, until a hit, tEnd, or
 // maxSteps. On return t and steps describe where it stopped, and d is the DE at t if the ray hit
 // (its last evaluation). A ray out of steps misses.
 // Origin and d are real, t is rayReal: at a deep zoom t is tiny against |origin|, and origin + t dir
-// must keep it. The relaxed step rules (march_relaxed.glsl) are float only.
+// must keep it.
 bool march(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps,
            inout rayReal t, inout int steps, out real d) {
-#ifdef MARCH_RELAXATION
-    return marchRelaxed(origin, dir, tEnd, alpha, maxSteps, t, steps, d);
-#else
     d = 0.0;
     while (steps < maxSteps) {
         d = DE(origin + t * dir);
@@ -71,5 +64,4 @@ bool march(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps,
         if (t > tEnd) return false;
     }
     return false;
-#endif
 }

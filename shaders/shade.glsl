@@ -22,7 +22,7 @@ uniform float uPixelAngle;         // pixel footprint per unit distance: 2 tan(f
 // taps. Offset e is a pixel's footprint at distance t (no finer detail is resolved there), floored
 // at a few ulps of |p| (of the precision in use) so the differences stay exact.
 vec3 calculateNormal(real3 p, float t, vec3 viewDir, float n) {
-    real e = max(t * uPixelAngle, 4.0 * NORMAL_EPSILON * max(1.0, length(p)));
+    real e = max(t * uPixelAngle, 4.0 * REAL_EPSILON * max(1.0, length(p)));
     real3 grad = real3(DE(p + real3(e, 0.0, 0.0)) - n,
                        DE(p + real3(0.0, e, 0.0)) - n,
                        DE(p + real3(0.0, 0.0, e)) - n);
@@ -36,10 +36,10 @@ float shadowCalc(real3 p, vec3 normal, float hitThreshold, ShadowHint hint) {
     vec3 toLight = vec3(uLightPosition[0] - p);
     float lightDistance = length(toLight);
     vec3 dir = toLight / lightDistance;
-    real3 origin = SHADOW_ORIGIN(p + normal * (2.0 * hitThreshold));  // leave the surface's epsilon shell
+    real3 origin = p + normal * (2.0 * hitThreshold);  // leave the surface's epsilon shell
     float tIn, tOut;
     if (!boundingInterval(vec3(origin), dir, uShadowAlpha, tIn, tOut)) return 1.0;
-    float tEnd = min(tOut, lightDistance - hint.clearNearLight);
+    float tEnd = min(tOut, lightDistance);
     // the bundles' parts of this ray in its own parameter (the ray from origin along dir is the
     // bundles' line from p to the light, moved by origin - p); past tEnd where clear to the end
     vec4 skips = vec4(hint.start.x, hint.stop.x, hint.start.y, hint.stop.y) * lightDistance;

@@ -11,9 +11,6 @@
 #include "orbit_trap.glsl"
 #include "srgb.glsl"
 #include "de_counter.glsl"
-#ifdef SHADOW_ACCELERATED
-#include "shadow_data.glsl"
-#endif
 #ifdef SHADOW_BUNDLES
 #include "shadow_bundle_data.glsl"
 #endif

@@ -1,15 +1,12 @@
 // Pass 3's work for one pixel, shared by shade_pass.frag and shade_pass.comp: colour from pass 2's
 // (t, steps, hit, d). Returns RGB and alpha = 1 on the bulb, 0 on the background.
 // Requires: camera.glsl, fractal.glsl, march.glsl, shade.glsl, orbit_trap.glsl, srgb.glsl, and
-// shadow_data.glsl with SHADOW_ACCELERATED, shadow_bundle_data.glsl with SHADOW_BUNDLES.
+// shadow_bundle_data.glsl with SHADOW_BUNDLES.
 
 vec4 shadePixel(ivec2 pixel, vec4 m) {
     vec3 dir = rayDirection(imagePlane(vec2(pixel) + 0.5));
     if (m.z > 0.5) {
         ShadowHint hint = NO_SHADOW_HINT;
-#ifdef SHADOW_ACCELERATED
-        hint.clearNearLight = shadowRidingOfPixel(pixel);
-#endif
 #ifdef SHADOW_BUNDLES
         ShadowBundle fine = shadowBundleOfPixel(pixel, false), coarse = shadowBundleOfPixel(pixel, true);
         hint.start = vec2(fine.start, coarse.start);

@@ -1,8 +1,5 @@
-// Over-relaxed march for shadow rays (SHADOW_OMEGA): march()'s contract (a ray that leaves at tEnd
-// returns with t past it, which shade.glsl's bundle jumps rely on), steps of omega x DE while
-// consecutive balls overlap (Keinert et al. 2014); at a gap the evaluation is dropped and a plain
-// step taken from the last accepted point, after which omega is tried again.
-// Requires: march.glsl. The over-relaxed steps are for float builds only.
+// The march of a hard shadow ray: march()'s contract (a ray that leaves at tEnd returns with t past
+// it, which shade.glsl's bundle jumps rely on). Requires: march.glsl.
 // A double build with SHADOW_FLOAT_TAIL (ulps) marches in double only while the hit threshold
 // alpha t is within SHADOW_FLOAT_TAIL float ulps of |origin|, then in float with DEFloat
 // (fractals/mandelbulb.glsl): past that point a float position's rounding, an ulp of |origin|, is
@@ -26,29 +23,7 @@ bool marchFloat(vec3 origin, vec3 dir, float tEnd, float alpha, int maxSteps,
 
 bool marchShadow(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps,
                  inout rayReal t, inout int steps, out real d) {
-#if defined(SHADOW_OMEGA) && !defined(PRECISION_DOUBLE)
-    d = 0.0;
-    if (steps >= maxSteps) return false;
-    float r = DE(origin + t * dir);
-    steps++;
-    if (r < alpha * t) { d = r; return true; }
-    float z = SHADOW_OMEGA * r;
-    while (steps < maxSteps) {
-        if (t + r > tEnd) { t += r; return false; }   // as march(): t past tEnd on the way out
-        float T = t + z;
-        float R = DE(origin + T * dir);
-        steps++;
-        if (z <= r + max(R, 0.0)) {
-            t = T;
-            r = R;
-            if (r < alpha * t) { d = r; return true; }
-            z = SHADOW_OMEGA * r;
-        } else {
-            z = r;
-        }
-    }
-    return false;
-#elif defined(PRECISION_DOUBLE) && defined(SHADOW_FLOAT_TAIL)
+#if defined(PRECISION_DOUBLE) && defined(SHADOW_FLOAT_TAIL)
     float tFloat = float(SHADOW_FLOAT_TAIL) * FLOAT_EPSILON * max(1.0, float(length(origin))) / alpha;
     if (t < tFloat) {
         if (march(origin, dir, min(tEnd, tFloat), alpha, maxSteps, t, steps, d)) return true;

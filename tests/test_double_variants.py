@@ -53,14 +53,13 @@ SHADING = list(itertools.product(shading.AO_MODES, shading.EXHAUSTED_RULES, (Fal
 @pytest.mark.parametrize("counting", (False, True))
 def test_every_double_variant_compiles(ctx, passes, counting):
     """Every program of the double build: classic, accel3, accel5, shadows on and off (shadow
-    riding asked for: double builds without it; shadow bundles always), every look feature on and off, every AO term,
-    exhausted-ray rule and hit refinement, iterations fixed or a uniform, with and without DE
-    counting, relaxation asked for (double marches plain steps)."""
+    bundles always), every look feature on and off, every AO term, exhausted-ray rule and hit
+    refinement, iterations fixed or a uniform, with and without DE counting."""
     base = load_scene("zoom-9")
     built = set()
     for fixed in (True, False):
         r = Renderer(ctx, 15, 15, passes=passes, count_de_evaluations=counting, fixed_iterations=fixed,
-                     accelerate_shadows=True, relaxation="keinert", precision="double")
+                     precision="double")
         for (method, block), shadows, (trap, soft, srgb), (ao, exhausted, refine) in itertools.product(
                 (("classic", 3), ("accel", 3), ("accel", 5)), (False, True), LOOK_FEATURES, SHADING):
             look = Look(orbit_trap=trap, soft_shadows=soft, srgb=srgb)
@@ -68,9 +67,9 @@ def test_every_double_variant_compiles(ctx, passes, counting):
                                         exhausted=exhausted, refine_hits=refine,
                                         params=dataclasses.replace(base.params, block=block))
             programs = r.programs_for(scene)
-            assert "shadow" not in programs
+            assert ("bundle" in programs) == shadows
             for p in programs.values():
-                assert p.defines["PRECISION_DOUBLE"] and "MARCH_RELAXATION" not in p.defines
+                assert p.defines["PRECISION_DOUBLE"]
                 built.add(tuple(sorted(p.defines.items())))
         r.release()
     # per iteration mode: pass 1 of blocks 3 and 5, three pass 2s, each of 4 exhausted/refine builds;

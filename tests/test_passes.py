@@ -73,17 +73,6 @@ def test_fixed_iterations_draw_the_uniform_image(ctx):
                                   render(ctx, s, fixed_iterations=False).color)
 
 
-@pytest.mark.parametrize("scene,method", [("broccolis", "accel"), ("cave", "classic"), ("front", "accel")])
-def test_shadow_riding_pass_keeps_the_image(ctx, scene, method):
-    """The shadow rays marched only up to their riding distance from the light give the image of
-    full shadow rays, pixel for pixel (docs/shadow-riding.md)."""
-    s = small_scene(scene, (61, 47), method=method, shadows=True)
-    riding = render(ctx, s, accelerate_shadows=True)
-    full = render(ctx, s, accelerate_shadows=False)
-    assert riding.hit.mean() > 0.3
-    np.testing.assert_array_equal(riding.color, full.color)
-
-
 def test_auto_passes_measure_once_and_cache_per_gpu(ctx, tmp_path, monkeypatch):
     from app.gpu import pass_choice
     calls = []

@@ -1,9 +1,8 @@
-"""Shadow bundles (docs/shadow-bundles.md, shaders/shadow_bundle.comp): the part of a shadow ray a
+"""Shadow bundles (docs/shadow-bundles.md, shaders/shadow_bundle.comp), which double builds march
+wherever a scene has shadows (app/gpu/pass_programs.py marches_bundles): the part of a shadow ray a
 bundle lets pass 3 skip holds no point where the ray's march could stop, checked with the float64
-DE of app/model/de.py (which shares no code with the shaders); the image is the plain shadow
-rays' image where those do not run out of steps; at a deep zoom, where plain rays do run out, the
-shadows are those of an independent float64 march to the light. Double builds always march bundles
-(app/gpu/pass_programs.py marches_bundles)."""
+DE of app/model/de.py (which shares no code with the shaders); at a deep zoom, where plain rays
+run out of steps, the shadows are those of an independent float64 march to the light."""
 
 import dataclasses
 
@@ -17,9 +16,9 @@ from app.model.de import de as de_float64
 from conftest import render, small_scene
 
 
-def render_with_bundles(ctx, scene, precision="float"):
-    """The frame and the bundles (fine tiles, coarse tiles; rows of start, stop, ratio)."""
-    r = Renderer(ctx, scene.width, scene.height, shadow_bundles=True, precision=precision, count_de_evaluations=True)
+def render_with_bundles(ctx, scene):
+    """The double build's frame and its bundles (fine tiles, coarse tiles; rows of start, stop, ratio)."""
+    r = Renderer(ctx, scene.width, scene.height, precision="double", count_de_evaluations=True)
     try:
         r.render(scene)
         frame = r.read()
@@ -52,27 +51,16 @@ def skipped_points(scene, frame, fine, coarse, samples=16):
     return np.concatenate([x.reshape(-1, 3) for x in points]), np.concatenate([x.ravel() for x in dist])
 
 
-@pytest.mark.parametrize("name,precision,size", [("front", "float", 64), ("cave", "float", 64),
-                                                  ("zoom-12", "double", 48)])
-def test_skipped_parts_hold_no_stopping_point(ctx, name, precision, size):
+@pytest.mark.parametrize("name,size", [("front", 64), ("cave", 64), ("zoom-12", 48)])
+def test_skipped_parts_hold_no_stopping_point(ctx, name, size):
     s = small_scene(name, (size, size), method="accel", shadows=True)
-    frame, fine, coarse = render_with_bundles(ctx, s, precision)
+    frame, fine, coarse = render_with_bundles(ctx, s)
     points, dist = skipped_points(s, frame, fine, coarse)
     assert len(points) > 1000          # bundles were found and skip something
     d = de_float64(points, power=s.params.power, iterations=s.params.iterations, bailout=s.params.bailout)
     # the march stops where DE < shadow alpha x distance; float32 rounding of the bundle's ends
     # and the GPU's DE allow 1 % of that margin
     assert np.all(d >= 0.99 * s.params.shadow_alpha * dist)
-
-
-@pytest.mark.parametrize("name", ["front", "cave", "broccolis"])
-@pytest.mark.parametrize("method", ["classic", "accel"])
-def test_bundles_keep_the_image_where_rays_do_not_run_out(ctx, name, method):
-    s = small_scene(name, (64, 64), method=method, shadows=True)
-    plain = render(ctx, s)
-    bundled = render(ctx, s, shadow_bundles=True)
-    changed = np.abs(bundled.color - plain.color).max(axis=-1) > 1e-4
-    assert changed[plain.hit].mean() <= 0.001
 
 
 def light0_shadowed(ctx, scene, precision):

@@ -6,7 +6,7 @@ cone seen from the shaded point. The reference takes that minimum densely (t in 
 to the march's end); the classic term takes it at the march's points only, the improved one at
 the estimated closest approach between consecutive DE spheres (the radius of their intersection
 circle, a lower bound of the free distance there, which the DE itself also is). The shader ships the
-term that is closer; docs/soft-shadows.md gives the numbers."""
+term that is closer; docs/stills.md gives the numbers."""
 
 import numpy as np
 

@@ -286,11 +286,7 @@ def test_keys_change_parameters_and_unneeded_frames_are_skipped(open_viewer):
     assert not viewer.frame()          # classic draws the same image for either block size
     press(viewer, glfw.KEY_M)
     assert viewer.frame() and "accel 5x5" in viewer.title
-    press(viewer, glfw.KEY_H, glfw.MOD_SHIFT)
-    assert viewer.frame() and "shadows on (bundles)" in viewer.title
-    assert "bundle" in viewer.timings_ms             # the bundle pass ran
-    press(viewer, glfw.KEY_H, glfw.MOD_SHIFT)
-    assert viewer.frame() and "(bundles)" not in viewer.title and "bundle" not in viewer.timings_ms
+    assert "shadows on" in viewer.title and "(bundles)" not in viewer.title   # float: plain shadow rays
     press(viewer, glfw.KEY_H)
     assert not viewer.shadows and viewer.frame() and "shadows off" in viewer.title
     steps = [(glfw.KEY_I, "iterations", 11), (glfw.KEY_E, "alpha", 0.0015), (glfw.KEY_T, "steps", 60),

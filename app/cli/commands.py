@@ -120,8 +120,7 @@ def cmd_render(args) -> int:
         return poster_command(args, scene, out, tile)
     from app.gpu.pass_choice import resolve
     ctx = headless_context(args.gpu)
-    renderer = Renderer(ctx, scene.width, scene.height, passes=resolve(ctx, args.passes), precision=precision,
-                        shadow_bundles=args.shadow_bundles)
+    renderer = Renderer(ctx, scene.width, scene.height, passes=resolve(ctx, args.passes), precision=precision)
     started = time.perf_counter()
     several = len(list(renderer.tiles(scene.params.block))) > 1 or scene.look.samples > 1
     show = (lambda f: print(f"\rrendering {100 * f:3.0f}%", end="", file=sys.stderr, flush=True)) \
@@ -185,9 +184,6 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     r.add_argument("--tile", default="1920x1080",
                    help="WxH: an image larger than this is a poster, rendered tile by tile into targets of this "
                         "size and streamed to the file (default 1920x1080; rounded down to the block size)")
-    r.add_argument("--shadow-bundles", action="store_true",
-                   help="march light 1's shadow rays in shared bundles per tile (docs/shadow-bundles.md; always in double); "
-                        "where a plain shadow ray runs out of steps a bundled one may reach the surface")
     add_ray_argument(r, "poster's tiles")
     r.set_defaults(func=cmd_render)
     s = sub.add_parser("shaders", help="show the shipped shaders' folder, or copy them to edit live",

@@ -1,9 +1,7 @@
-"""Which programs a scene's passes run: pass 1 (accel), pass 2 (march), the shadow riders and the
-shadow bundles, pass 3 (shade), as fragment or compute passes, each specialised by its defines and cached by them."""
+"""Which programs a scene's passes run: pass 1 (accel), pass 2 (march), the shadow bundles, pass 3 (shade), as fragment or compute passes, each specialised by its defines and cached by them."""
 
 from __future__ import annotations
 
-from app.gpu.march_relaxation import relaxation_defines
 from app.gpu.specialisation import de_defines
 from app.gpu.precision_choice import precision_defines
 from app.gpu.program import Program
@@ -13,20 +11,19 @@ from app.model.look import look_defines, look_of
 from app.model.shading import shading_defines
 from app.model.params import PIXEL_WORK_GROUP, WORK_GROUP, Scene
 
-#: side of the pixel blocks that share one primary shadow ray (shaders/shadow_accel.comp)
-SHADOW_BLOCK = 4
 #: side of the pixel tiles that share one shadow bundle, and of the coarse tiles in fine tiles
 #: (shaders/shadow_bundle.comp)
 BUNDLE_TILE = 8
 BUNDLE_COARSE = 8
 
 
-def marches_bundles(shadow_bundles: bool, precision: str) -> bool:
-    """Whether light 0's shadow rays march in bundles (shaders/shadow_bundle.comp): where asked for,
-    and always in double. A deep zoom's shadow rays leave the surface too slowly to reach an occluder
-    in their own 50 steps (plain rays there end out of steps, counted lit), while a bundle's shared
-    march reaches it for the whole tile (docs/shadow-bundles.md)."""
-    return shadow_bundles or precision == "double"
+def marches_bundles(precision: str) -> bool:
+    """Whether light 0's shadow rays march in bundles (shaders/shadow_bundle.comp): in double, the deep
+    zooms' precision. A deep zoom's shadow rays leave the surface too slowly to reach an occluder in
+    their own steps (plain rays there end out of steps, counted lit), while a bundle's shared march
+    reaches it for the whole tile (docs/shadow-bundles.md). In float they cost more than they save
+    (docs/what-we-tried.md)."""
+    return precision == "double"
 
 
 def shadow_step_factor(precision: str) -> int:
@@ -42,9 +39,7 @@ class PassPrograms:
     """Renderer's part: its programs, built on demand and recompiled when their files change."""
 
     def program(self, stages: dict[str, str], defines: dict) -> Program:
-        # the relaxed step rules are float only: a double build marches plain steps
-        relaxed = relaxation_defines(self.relaxation) if self.precision == "float" else {}
-        defines = {**defines, **relaxed, **self.extra_defines}
+        defines = {**defines, **self.extra_defines}
         if self.count_de:
             defines["COUNT_DE_EVALUATIONS"] = True
         key = (tuple(sorted(stages.items())), tuple(sorted(defines.items())))
@@ -66,16 +61,12 @@ class PassPrograms:
                 "WORK_GROUP_Y": WORK_GROUP[1], "RIDING_THETA_SAFETY": f"{THETA_SAFETY:.6f}"})
         march = {**common, **ray_end, "ACCELERATED": accelerated,
                  "ACCELERATION_BLOCK_SIZE": block if accelerated else None}
-        shadow_accel = scene.shadows and self.accelerate_shadows and self.precision == "float"
-        bundles = scene.shadows and marches_bundles(self.shadow_bundles, self.precision)
+        bundles = scene.shadows and marches_bundles(self.precision)
         shadow_steps = shadow_step_factor(self.precision)
-        shade = {**common, **shading, "SHADOWS": scene.shadows, "SHADOW_ACCELERATED": shadow_accel,
-                 "SHADOW_BLOCK_SIZE": SHADOW_BLOCK if shadow_accel else None, "SHADOW_BUNDLES": bundles,
+        shade = {**common, **shading, "SHADOWS": scene.shadows, "SHADOW_BUNDLES": bundles,
                  "SHADOW_BUNDLE_SIZE": BUNDLE_TILE if bundles else None,
                  "SHADOW_BUNDLE_COARSE": BUNDLE_COARSE if bundles else None,
                  "SHADOW_STEP_FACTOR": shadow_steps if scene.shadows and shadow_steps > 1 else None,
-                 "SHADOW_OMEGA": (f"{self.shadow_omega:.4f}" if scene.shadows and self.shadow_omega
-                                  and self.precision == "float" else None),
                  **look_defines(look_of(scene), scene.shadows)}   # app/model/look.py: trap colour, soft shadow, sRGB
         if self.passes == "compute":
             group = {"WORK_GROUP_X": PIXEL_WORK_GROUP[0], "WORK_GROUP_Y": PIXEL_WORK_GROUP[1]}
@@ -86,10 +77,6 @@ class PassPrograms:
                                         march)
             pass3 = self.program({"vertex_shader": "fullscreen.vert", "fragment_shader": "shade_pass.frag"}, shade)
         # between passes 2 and 3 (the dict's order is the order the passes run in)
-        if shadow_accel:
-            out["shadow"] = self.program({"compute_shader": "shadow_accel.comp"}, {
-                **common, "SHADOW_BLOCK_SIZE": SHADOW_BLOCK, "WORK_GROUP_X": PIXEL_WORK_GROUP[0],
-                "WORK_GROUP_Y": PIXEL_WORK_GROUP[1], "RIDING_THETA_SAFETY": f"{THETA_SAFETY:.6f}"})
         if bundles:
             out["bundle"] = self.program({"compute_shader": "shadow_bundle.comp"}, {
                 **common, "SHADOW_BUNDLE_SIZE": BUNDLE_TILE, "SHADOW_BUNDLE_COARSE": BUNDLE_COARSE})

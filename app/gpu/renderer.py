@@ -31,8 +31,7 @@ from app.model import fractals
 from app.model.look import look_of
 from app.gpu.de_counts import DECounter
 from app.gpu.frame import Frame, accel_dtype  # noqa: F401 (Frame: importable here, as render's result)
-from app.gpu.march_relaxation import check as check_relaxation
-from app.gpu.pass_programs import BUNDLE_COARSE, BUNDLE_TILE, SHADOW_BLOCK, PassPrograms
+from app.gpu.pass_programs import BUNDLE_COARSE, BUNDLE_TILE, PassPrograms
 from app.gpu.specialisation import DE_KINDS, de_defines  # noqa: F401 (importable here, as before)
 from app.model.parameters import uniform_values
 from app.model.params import PIXEL_WORK_GROUP, WORK_GROUP, Scene
@@ -52,18 +51,11 @@ class Renderer(PassPrograms):
                  shader_dir: Path = SHADER_DIR, count_de_evaluations: bool = False,
                  tile: tuple[int, int] = DEFAULT_TILE, extra_defines: dict | None = None,
                  passes: str = "compute", de: str = "auto", fixed_iterations: bool = True,
-                 accelerate_shadows: bool = False, relaxation: str = "none", precision: str = "float",
-                 shadow_bundles: bool = False, shadow_omega: float | None = None):
+                 precision: str = "float"):
         """extra_defines go into every program (e.g. DISABLE_BOUNDING_SKIP for a benchmark);
-        passes is one of PASS_TYPES, de one of DE_KINDS; accelerate_shadows adds the shadow
-        riding pass (shaders/shadow_accel.comp) where a scene has shadows; relaxation is one of
-        march_relaxation.RELAXATIONS (the march's step rule, compiled into every program; float
-        only); precision "float" or "double" (app/gpu/precision_choice.py; an attribute, may change
-        between renders); shadow_bundles adds the shadow-bundle pass (shaders/shadow_bundle.comp,
-        docs/shadow-bundles.md) where a scene has shadows, which double builds run whatever it says
-        (pass_programs.marches_bundles); shadow_omega over-relaxes the hard shadow
-        rays' steps by that factor (shaders/shadow_march.glsl, docs/shadow-relaxation.md; float
-        builds; None: plain steps)."""
+        passes is one of PASS_TYPES, de one of DE_KINDS; precision "float" or "double"
+        (app/gpu/precision_choice.py; an attribute, may change between renders; double builds add
+        the shadow-bundle pass where a scene has shadows, pass_programs.marches_bundles)."""
         if passes not in PASS_TYPES:
             raise ValueError(f"passes must be one of {PASS_TYPES}, got {passes!r}")
         if de not in DE_KINDS:
@@ -74,14 +66,8 @@ class Renderer(PassPrograms):
         self.count_de = count_de_evaluations
         self.tile = tile
         self.passes, self.de_kind, self.fixed_iterations = passes, de, fixed_iterations
-        self.accelerate_shadows = accelerate_shadows
-        self.shadow_bundles = shadow_bundles
-        if shadow_omega is not None and not 1.0 <= shadow_omega < 2.0:
-            raise ValueError(f"shadow_omega must be in [1, 2), got {shadow_omega!r}")
-        self.shadow_omega = shadow_omega
-        self.relaxation = check_relaxation(relaxation)
         self.precision = precision
-        self._shadow_riding = self._bundles = None
+        self._bundles = None
         self._programs: dict[tuple, object] = {}    # PassPrograms.program: key -> Program
         self._owns_programs = True                  # False for a sibling(): its programs are shared
         self._missing_uniforms: set[tuple[str, str]] = set()
@@ -111,7 +97,7 @@ class Renderer(PassPrograms):
             obj = getattr(self, name, None)
             if obj is not None:
                 obj.release()
-        for name in ("_accel", "_shadow_riding", "_bundles"):
+        for name in ("_accel", "_bundles"):
             buf = getattr(self, name, None)
             if buf is not None:
                 buf.release()
@@ -126,9 +112,7 @@ class Renderer(PassPrograms):
         to this renderer to release."""
         twin = Renderer(self.ctx, width, height, shader_dir=self.shader_dir, count_de_evaluations=self.count_de,
                         tile=self.tile, extra_defines=self.extra_defines, passes=self.passes, de=self.de_kind,
-                        fixed_iterations=self.fixed_iterations, accelerate_shadows=self.accelerate_shadows,
-                        relaxation=self.relaxation, precision=self.precision, shadow_bundles=self.shadow_bundles,
-                        shadow_omega=self.shadow_omega)
+                        fixed_iterations=self.fixed_iterations, precision=self.precision)
         twin._programs, twin._owns_programs = self._programs, False
         return twin
 
@@ -254,20 +238,13 @@ class Renderer(PassPrograms):
         return buf
 
     def _bind_buffers(self, progs: dict, block: int) -> None:
-        """Pass 1's SSBO and the shadow riders' and bundles' buffers bound, with the uniforms that
-        index them."""
+        """Pass 1's SSBO and the shadow bundles' buffer bound, with the uniforms that index them."""
         blocks_per_row = math.ceil(self.width / block)
         if "pass1" in progs:
             self._accel_buffer(block).bind_to_storage_buffer(0)
             for name in ("pass1", "pass2"):
                 self._set(progs[name].glo, "uBlocksPerRow", blocks_per_row)
         self._set(progs["pass3"].glo, "uMarch", 0)
-        if "shadow" in progs:
-            per_row = math.ceil(self.width / SHADOW_BLOCK)
-            self._buffer("_shadow_riding", 4 * per_row * math.ceil(self.height / SHADOW_BLOCK)).bind_to_storage_buffer(2)
-            for name in ("shadow", "pass3"):
-                self._set(progs[name].glo, "uShadowBlocksPerRow", per_row)
-            self._set(progs["shadow"].glo, "uMarch", 0)
         if "bundle" in progs:   # 8 floats per fine tile, then per coarse tile (shaders/shadow_bundle_data.glsl)
             side = BUNDLE_TILE * BUNDLE_COARSE
             fine_row, coarse_row = math.ceil(self.width / BUNDLE_TILE), math.ceil(self.width / side)
@@ -286,19 +263,17 @@ class Renderer(PassPrograms):
             self._set(prog.glo, "uBlockEnd", (bx1, by1))
             prog.glo.run(math.ceil((bx1 - bx0) / WORK_GROUP[0]), math.ceil((by1 - by0) / WORK_GROUP[1]))
             return
-        if name in ("shadow", "bundle"):   # in blocks of SHADOW_BLOCK pixels or coarse bundle tiles; a block
-            # that straddles two tiles is computed by both, with the same result (pass 2 has
-            # finished for every tile)
+        if name == "bundle":   # in coarse bundle tiles; a coarse tile that straddles two tiles is
+            # computed by both, with the same result (pass 2 has finished for every tile)
             self.ctx.memory_barrier(moderngl.TEXTURE_FETCH_BARRIER_BIT | moderngl.FRAMEBUFFER_BARRIER_BIT
                                     | moderngl.SHADER_IMAGE_ACCESS_BARRIER_BIT)
             self.march_texture.use(0)
-            side = SHADOW_BLOCK if name == "shadow" else BUNDLE_TILE * BUNDLE_COARSE
+            side = BUNDLE_TILE * BUNDLE_COARSE
             b0 = (x0 // side, y0 // side)
             b1 = (math.ceil(x1 / side), math.ceil(y1 / side))
             self._set(prog.glo, "uTileOrigin", b0)
             self._set(prog.glo, "uTileEnd", b1)
-            group = PIXEL_WORK_GROUP if name == "shadow" else (1, 1)   # a bundle work group is a coarse tile
-            prog.glo.run(math.ceil((b1[0] - b0[0]) / group[0]), math.ceil((b1[1] - b0[1]) / group[1]))
+            prog.glo.run(b1[0] - b0[0], b1[1] - b0[1])   # a work group per coarse tile
             return
         if name == "pass2":
             self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)

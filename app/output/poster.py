@@ -203,8 +203,7 @@ def _render_tiles(args, scene, out, tile, rects, attributes) -> tuple[str, float
             started = time.perf_counter()
             ctx = headless_context(args.gpu)
             renderer = Renderer(ctx, *tile, passes=resolve(ctx, args.passes),
-                                precision=getattr(args, "precision_used", "float"),
-                                shadow_bundles=getattr(args, "shadow_bundles", False))
+                                precision=getattr(args, "precision_used", "float"))
             try:
                 render_poster(renderer, scene, out, tile, attributes, progress=lambda: bar.update())
                 device = describe(ctx)

@@ -35,8 +35,6 @@ BINDINGS: dict[str, tuple[str, str]] = {
     "m": ("method", "method classic / accel"),
     "b": ("block", "acceleration block size 3 / 5"),
     "h": ("shadows", "shadows on / off"),
-    "shift+h": ("shadow-bundles", "shadow bundles on / off: light 1's shadow rays marched in shared bundles per "
-                                  "tile (docs/shadow-bundles.md; off by default; always on in double)"),
     "g": ("look", "look artist / thesis (trap colour, soft shadows, sRGB / the thesis' shading)"),
     "i": ("iterations+", "iterations +1"),
     "shift+i": ("iterations-", "iterations -1"),

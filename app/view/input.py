@@ -111,10 +111,6 @@ class Input:
             self.params = dataclasses.replace(self.params, block=5 if self.params.block == 3 else 3)
         elif action == "shadows":
             self.shadows = not self.shadows
-        elif action == "shadow-bundles":   # a build choice of the renderers, not of the scene
-            self.renderer.shadow_bundles = not self.renderer.shadow_bundles
-            self.flight.release()           # its reduced-size twin is rebuilt with the new choice
-            self._generation += 1           # part of the render key: draw again
         elif action == "look":
             self.look = toggled_look(self.look)
         elif action == "reset":

@@ -154,8 +154,7 @@ class Status:
         parts.append(f"{self.method} {self.params.block}x{self.params.block}" if self.method == "accel"
                      else "classic")
         parts.append(f"shadows {'on' if self.shadows else 'off'}"
-                     + (" (bundles)" if self.shadows and marches_bundles(self.renderer.shadow_bundles,
-                                                                         self.renderer.precision) else ""))
+                     + (" (bundles)" if self.shadows and marches_bundles(self.renderer.precision) else ""))
         parts.append(f"look {look_name(self.look)}")
         if self.refiner.target > 1:
             parts.append(f"samples {max(self.refiner.count, 1)}/{self.refiner.target}")

@@ -16,12 +16,7 @@
 #error PRECISION_DOUBLE needs an integer power (POWER_INTEGER): GLSL has no double acos, atan, pow, sin, cos
 #endif
 #include "log_double.glsl"
-#ifdef FLOAT_LOG
-#define LOG_DOUBLE_BUILD(x) real(log(float(x)))
-#else
-#define LOG_DOUBLE_BUILD logDouble
-#endif
-#define logReal LOG_DOUBLE_BUILD
+#define logReal logDouble
 #else
 #define logReal log
 #endif
@@ -70,5 +65,5 @@ bool inFarField(vec3 pos) { return length(pos) > uFarRadius; }
 #define real double
 #define real2 dvec2
 #define real3 dvec3
-#define logReal LOG_DOUBLE_BUILD
+#define logReal logDouble
 #endif
