@@ -96,7 +96,7 @@ void main() {
                     rec.ridingSteps[q] = uint(steps);
                 }
             }
-            if (rReal < uAlpha * t) { stopped = true; break; }
+            if (isHit(rReal, uAlpha, t)) { stopped = true; break; }
 #ifdef EXHAUSTED_BEST
             if (t > 0.0 && t <= tOutRide && r < bestRatio * float(t)) { bestRatio = r / float(t); bestT = float(t); }
 #endif

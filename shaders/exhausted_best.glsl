@@ -4,8 +4,9 @@
 // last steps, so it is near the bulb; where it stops depends on where its march began (accel and
 // classic stop at different places), but the smallest DE / t along the way hardly does.
 // A ray that leaves the hit region (t > tEnd) is a miss as before.
-// Requires: fractal.glsl, march.glsl. Origin and d are real, t rayReal (precision.glsl), as in march();
-// the candidate test is float (a ratio of quantities relative to t).
+// Requires: fractal.glsl, march.glsl (the loop's MARCH_CANDIDATE hook). Origin and d are real, t
+// rayReal (precision.glsl), as in march(); the candidate test is float (a ratio of quantities
+// relative to t).
 
 // Pass 1 hands pass 2 an exhausted primary ray's candidate as ring 0 with this many steps spent
 // (accel_pass1.comp): one more than any march spends, so that it is told from a ring that rode to
@@ -27,25 +28,12 @@ bool marchBestCandidate(real3 origin, vec3 dir, float tEnd, float alpha, int max
     float tRegionIn, tRegionEnd;
     vec3 o = vec3(origin);
     if (!ballInterval(o, dir, hitRegionRadius(o, alpha), tRegionIn, tRegionEnd)) tRegionEnd = -1.0;
-    rayReal bestT = -1.0;
-    real bestD = 0.0;
-    float bestRatio = 3.0e38;
-    d = 0.0;
-    if (steps >= maxSteps) return false;   // a ring that rode to the end of the steps
-    while (steps < maxSteps) {
-        d = DE(origin + t * dir);
-        steps++;
-        if (d < alpha * t) return true;
-        if (t > 0.0 && t <= tRegionEnd && d < bestRatio * t) {
-            bestRatio = float(d / t);
-            bestT = t;
-            bestD = d;
-        }
-        t += rayReal(d);
-        if (t > tEnd) return false;
-    }
-    if (bestT < 0.0 || t > tRegionEnd) return false;   // no candidate, or out of steps beyond the region
-    t = bestT;
-    d = bestD;
+    MarchHooks h = NO_HOOKS;
+    h.candidateEnd = tRegionEnd;
+    if (sphereTrace(origin, dir, tEnd, alpha, maxSteps, MARCH_CANDIDATE, h, t, steps, d)) return true;
+    // left (t past tEnd), no candidate, or out of steps beyond the region: a miss
+    if (t > tEnd || h.bestT < 0.0 || t > tRegionEnd) return false;
+    t = h.bestT;
+    d = h.bestD;
     return true;
 }

@@ -1,7 +1,11 @@
 // Distance-estimated ray marching (Hart et al.; thesis section 2.2) with the stop criterion of
 // Eq. 5.4: a ray stops where DE < alpha * (distance travelled from its origin).
-// Requires: real DE(real3) (precision.glsl: float, or double with PRECISION_DOUBLE). The ball
-// tests below are float: they bound where a ray can hit, to a relative precision nothing needs more of.
+// Provides: the hit test isHit, the bounding balls of the hit region, and the one sphere-tracing loop
+// (sphere_trace.glsl) with its hooks (MarchHooks): sphereTrace in the precision of the build, and the
+// plain march(). Requires: real DE(real3) (precision.glsl: float, or double with PRECISION_DOUBLE),
+// and float DEFloat(vec3) in a double build with SHADOW_FLOAT_TAIL (fractals/mandelbulb.glsl). The
+// ball tests below are float: they bound where a ray can hit, to a relative precision nothing needs
+// more of.
 
 uniform int   uMaxSteps;        // FRACTAL_MAX_RAY_STEPS
 uniform float uAlpha;           // FRACTAL_EPSILON_ALPHA
@@ -48,20 +52,86 @@ bool boundingInterval(vec3 origin, vec3 dir, out float tIn, out float tOut) {
     return boundingInterval(origin, dir, uAlpha, tIn, tOut);
 }
 
-// Marches from parameter t, with `steps` DE evaluations already spent, until a hit, tEnd, or
-// maxSteps. On return t and steps describe where it stopped, and d is the DE at t if the ray hit
-// (its last evaluation). A ray out of steps misses.
+// Eq. 5.4's hit test, the one place it is written: the march from the ray's origin stops where the DE
+// falls below alpha times the distance travelled. Every march, pass 1's and the bundles' included,
+// asks it. In a double build the float parts (the soft shadow's float t, the shadow rays' float tail,
+// the bundles' axes) have the same test in float; in a float build real and rayReal are float.
+bool isHit(real d, float alpha, rayReal t) { return d < alpha * t; }
+#ifdef PRECISION_DOUBLE
+bool isHit(float d, float alpha, float t) { return d < alpha * t; }
+#endif
+
+// The hooks of the sphere-tracing loop (sphere_trace.glsl says when each runs), as bits of its
+// `hooks` argument, and the state they keep.
+const int MARCH_PLAIN = 0;
+const int MARCH_CANDIDATE = 1;   // the best candidate: the evaluated point of smallest DE / t
+const int MARCH_PENUMBRA = 2;    // the soft shadow's darkest penumbra term k DE / t
+const int MARCH_SKIPS = 4;       // jumps over parts of the ray known clear (the shadow bundles)
+
+struct MarchHooks {
+    float candidateEnd;   // MARCH_CANDIDATE: candidates count in (0, candidateEnd] only
+    float bestRatio;      //   the best candidate's DE / t (3e38: none yet)
+    rayReal bestT;        //   its ray parameter (-1: none)
+    real bestD;           //   its DE
+    float penumbraK;      // MARCH_PENUMBRA: k, the penumbra's sharpness
+    float penumbra;       //   the smallest k DE / t so far (1: none darker)
+    vec2 skipStart;       // MARCH_SKIPS: the parts [skipStart[i], skipStop[i]) of the ray are clear
+    vec2 skipStop;
+    vec2 skipRatio;       //   the smallest DE / t within each part (for the penumbra)
+};
+const MarchHooks NO_HOOKS = MarchHooks(-1.0, 3.0e38, rayReal(-1.0), real(0.0), 0.0, 1.0,
+                                       vec2(0.0), vec2(0.0), vec2(1e30));
+
+// MARCH_CANDIDATE: the evaluated point (t, d) of a ray that did not hit, kept if it is the point of
+// smallest DE / t so far (Keinert et al., "Enhanced Sphere Tracing", 2014: the best candidate).
+void keepCandidate(inout MarchHooks h, rayReal t, real d) {
+    if (t > 0.0 && t <= h.candidateEnd && d < h.bestRatio * t) {
+        h.bestRatio = float(d / t);
+        h.bestT = t;
+        h.bestD = d;
+    }
+}
+
+// sphereTrace: real positions, t and DE (double with PRECISION_DOUBLE, else float).
+#define TRACE_FUNCTION sphereTrace
+#define TRACE_ORIGIN real3
+#define TRACE_T rayReal
+#define TRACE_D real
+#define TRACE_DE(p) DE(p)
+#include "sphere_trace.glsl"
+
+#ifdef PRECISION_DOUBLE
+// sphereTraceFloatParameter: double positions, float t and DE; the soft shadow's march in a double
+// build (soft_shadow.glsl: its penumbra term has no threshold to hide a float position's rounding
+// behind, so its points stay double).
+#define TRACE_FUNCTION sphereTraceFloatParameter
+#define TRACE_ORIGIN real3
+#define TRACE_T float
+#define TRACE_D float
+#define TRACE_DE(p) float(DE(p))
+#include "sphere_trace.glsl"
+#else
+#define sphereTraceFloatParameter sphereTrace
+#endif
+
+#if defined(PRECISION_DOUBLE) && defined(SHADOW_FLOAT_TAIL)
+// sphereTraceFloat: float positions, t and DE (DEFloat); the far part of a double build's shadow
+// rays (shadow_march.glsl).
+#define TRACE_FUNCTION sphereTraceFloat
+#define TRACE_ORIGIN vec3
+#define TRACE_T float
+#define TRACE_D float
+#define TRACE_DE(p) DEFloat(p)
+#include "sphere_trace.glsl"
+#endif
+
+// The plain march: sphereTrace without hooks. Marches from parameter t, with `steps` DE evaluations
+// already spent, until a hit, tEnd, or maxSteps. On return t and steps describe where it stopped, and
+// d is the DE at t if the ray hit (its last evaluation). A ray out of steps misses.
 // Origin and d are real, t is rayReal: at a deep zoom t is tiny against |origin|, and origin + t dir
 // must keep it.
 bool march(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps,
            inout rayReal t, inout int steps, out real d) {
-    d = 0.0;
-    while (steps < maxSteps) {
-        d = DE(origin + t * dir);
-        steps++;
-        if (d < alpha * t) return true;
-        t += rayReal(d);
-        if (t > tEnd) return false;
-    }
-    return false;
+    MarchHooks h = NO_HOOKS;
+    return sphereTrace(origin, dir, tEnd, alpha, maxSteps, MARCH_PLAIN, h, t, steps, d);
 }

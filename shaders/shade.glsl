@@ -1,6 +1,6 @@
 // Shading (sections 5.2, 5.3): 4-tap gradient normal, three point lights of which light 0
 // casts a hard shadow (SHADOWS), an ambient-occlusion factor (Eq. 5.2; ao.glsl picks the term).
-// Requires: DE, march, boundingInterval, ambientOcclusion (ao.glsl included before this file: its
+// Requires: march.glsl, soft_shadow.glsl, ambientOcclusion (ao.glsl included before this file: its
 // AO_ZERO_AT_MAX_STEPS turns on the black-pixel skip below). Hit points are real (precision.glsl);
 // colours are float.
 
@@ -30,6 +30,12 @@ vec3 calculateNormal(real3 p, float t, vec3 viewDir, float n) {
     return len > 0.0 ? vec3(grad / len) : -viewDir;   // flat DE (deep inside): face the eye
 }
 
+#ifdef SHADOW_BUNDLES
+const int SHADOW_HOOKS = MARCH_SKIPS;   // the shadow rays jump over the bundles' parts
+#else
+const int SHADOW_HOOKS = MARCH_PLAIN;
+#endif
+
 // 1 where light 0 reaches p, 0 where the fractal is in the way (a hard shadow; with SOFT_SHADOWS
 // a penumbra between). The march skips what the hint knows to be clear.
 float shadowCalc(real3 p, vec3 normal, float hitThreshold, ShadowHint hint) {
@@ -42,27 +48,16 @@ float shadowCalc(real3 p, vec3 normal, float hitThreshold, ShadowHint hint) {
     float tEnd = min(tOut, lightDistance);
     // the bundles' parts of this ray in its own parameter (the ray from origin along dir is the
     // bundles' line from p to the light, moved by origin - p); past tEnd where clear to the end
-    vec4 skips = vec4(hint.start.x, hint.stop.x, hint.start.y, hint.stop.y) * lightDistance;
-    if (hint.stop.x >= 1.0) skips.y = tEnd + 1.0;
-    if (hint.stop.y >= 1.0) skips.w = tEnd + 1.0;
+    MarchHooks h = NO_HOOKS;
+    h.skipStart = hint.start * lightDistance;
+    h.skipStop = hint.stop * lightDistance;
+    h.skipRatio = hint.ratio;
+    if (hint.stop.x >= 1.0) h.skipStop.x = tEnd + 1.0;
+    if (hint.stop.y >= 1.0) h.skipStop.y = tEnd + 1.0;
 #ifdef SOFT_SHADOWS
-    return softShadow(origin, dir, tEnd, uShadowAlpha, SHADOW_MAX_STEPS, skips, hint);   // soft_shadow.glsl
+    return softShadow(origin, dir, tEnd, uShadowAlpha, SHADOW_MAX_STEPS, SHADOW_HOOKS, h);   // soft_shadow.glsl
 #else
-    rayReal t = 0.0;
-    real d;
-    int steps = 0;
-    for (int k = 0; k < 2; k++) {
-        vec2 skip = k == 0 ? skips.xy : skips.zw;
-        if (!(skip.y > skip.x)) continue;                 // no bundle
-        if (t < skip.x) {
-            if (marchShadow(origin, dir, min(skip.x, tEnd), uShadowAlpha, SHADOW_MAX_STEPS, t, steps, d)) return 0.0;
-            if (steps >= SHADOW_MAX_STEPS || t < skip.x) return 1.0;   // out of steps, or past tEnd: a miss
-        }
-        // inside the bundle's part: jump over it (the tile's shared march; none of this ray's steps)
-        t = max(t, rayReal(skip.y));
-        if (t > tEnd) return 1.0;
-    }
-    return marchShadow(origin, dir, tEnd, uShadowAlpha, SHADOW_MAX_STEPS, t, steps, d) ? 0.0 : 1.0;
+    return marchShadow(origin, dir, tEnd, uShadowAlpha, SHADOW_MAX_STEPS, SHADOW_HOOKS, h) ? 0.0 : 1.0;
 #endif
 }
 

@@ -88,7 +88,7 @@ ShadowBundle marchBundle(real3 c, float R, float offset, vec3 light, float handO
             b.ratio = min(b.ratio, d / s);
             s += h;
             b.stop = s >= a.sEnd && handOver >= 1.0 ? 1.0 : s / a.D;
-        } else if (bundled || d < uShadowAlpha * s) {
+        } else if (bundled || isHit(d, uShadowAlpha, s)) {
             break;                   // a surface near the bundle: each ray goes on alone from b.stop
         } else {
             s += d;                  // the axis alone, until its DE ball is large enough
@@ -146,7 +146,7 @@ ShadowBundle marchCoarseBundle(real3 c, float R, float offset, vec3 light, int m
                 bool step = isBundleStep(h, d);
                 if (!bundled) {
                     if (!step) {
-                        if (d < uShadowAlpha * sj) done = true;        // the axis meets a surface
+                        if (isHit(d, uShadowAlpha, sj)) done = true;   // the axis meets a surface
                         else growth = d / sj;                          // the axis' own DE ball
                         continue;
                     }
