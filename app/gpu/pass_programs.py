@@ -1,15 +1,20 @@
-"""Which programs a scene's passes run: pass 1 (accel), pass 2 (march), the shadow bundles, pass 3 (shade), as fragment or compute passes, each specialised by its defines and cached by them."""
+"""Which programs a scene's passes run: pass 1 (accel), pass 2 (march), the shadow bundles, pass 3
+(shade), as fragment or compute passes, each specialised by its defines; and the cache that compiles
+each once per ProgramKey (the renderer's RenderOptions, the stage files, the pass's defines)."""
 
 from __future__ import annotations
 
-from app.gpu.specialisation import de_defines
+from dataclasses import dataclass
+
+from app.gpu.options import RenderOptions
 from app.gpu.precision_choice import precision_defines
 from app.gpu.program import Program
 from app.gpu.riding import THETA_SAFETY
 from app.gpu.shaders import ShaderError
+from app.gpu.specialisation import de_defines
 from app.model.look import look_defines, look_of
-from app.model.shading import shading_defines
 from app.model.params import PIXEL_WORK_GROUP, WORK_GROUP, Scene
+from app.model.shading import shading_defines
 
 #: side of the pixel tiles that share one shadow bundle, and of the coarse tiles in fine tiles
 #: (shaders/shadow_bundle.comp)
@@ -35,53 +40,63 @@ def shadow_step_factor(precision: str) -> int:
     return 4 if precision == "double" else 1
 
 
+def pass_builds(scene: Scene, options: RenderOptions) -> dict[str, tuple[dict, dict]]:
+    """The programs of a frame of `scene`, in the order they run: pass name -> (stages, defines), the
+    stages' shader files and the pass's own defines (RenderOptions.defines() adds the options' own)."""
+    block = scene.params.block
+    accelerated = scene.method == "accel"
+    common = de_defines(scene, options.de, options.fixed_iterations)
+    common.update(precision_defines(options.precision, common))   # hook: app/gpu/precision_choice.py
+    shading = shading_defines(scene)     # app/model/shading.py: AO term (pass 3), exhausted rays and
+    ray_end = {k: shading.pop(k) for k in ("EXHAUSTED_BEST", "HIT_REFINE")}   # hit refinement (1, 2)
+    out = {}
+    if accelerated:
+        out["pass1"] = ({"compute_shader": "accel_pass1.comp"}, {
+            **common, **ray_end, "ACCELERATION_BLOCK_SIZE": block, "WORK_GROUP_X": WORK_GROUP[0],
+            "WORK_GROUP_Y": WORK_GROUP[1], "RIDING_THETA_SAFETY": f"{THETA_SAFETY:.6f}"})
+    march = {**common, **ray_end, "ACCELERATED": accelerated,
+             "ACCELERATION_BLOCK_SIZE": block if accelerated else None}
+    bundles = scene.shadows and marches_bundles(options.precision)
+    shadow_steps = shadow_step_factor(options.precision)
+    shade = {**common, **shading, "SHADOWS": scene.shadows, "SHADOW_BUNDLES": bundles,
+             "SHADOW_BUNDLE_SIZE": BUNDLE_TILE if bundles else None,
+             "SHADOW_BUNDLE_COARSE": BUNDLE_COARSE if bundles else None,
+             "SHADOW_STEP_FACTOR": shadow_steps if scene.shadows and shadow_steps > 1 else None,
+             **look_defines(look_of(scene), scene.shadows)}   # app/model/look.py: trap colour, soft shadow, sRGB
+    if options.passes == "compute":
+        group = {"WORK_GROUP_X": PIXEL_WORK_GROUP[0], "WORK_GROUP_Y": PIXEL_WORK_GROUP[1]}
+        out["pass2"] = ({"compute_shader": "march_pass.comp"}, {**march, **group})
+        pass3 = ({"compute_shader": "shade_pass.comp"}, {**shade, **group})
+    else:
+        out["pass2"] = ({"vertex_shader": "fullscreen.vert", "fragment_shader": "march_pass.frag"}, march)
+        pass3 = ({"vertex_shader": "fullscreen.vert", "fragment_shader": "shade_pass.frag"}, shade)
+    if bundles:   # between passes 2 and 3 (the dict's order is the order the passes run in)
+        out["bundle"] = ({"compute_shader": "shadow_bundle.comp"}, {
+            **common, "SHADOW_BUNDLE_SIZE": BUNDLE_TILE, "SHADOW_BUNDLE_COARSE": BUNDLE_COARSE})
+    out["pass3"] = pass3
+    return out
+
+
+@dataclass(frozen=True)
+class ProgramKey:
+    """What a compiled program is made of, and so its cache key."""
+    options: RenderOptions                  # the renderer's build options (their own defines included)
+    stages: tuple[tuple[str, str], ...]     # (stage, shader file), sorted
+    defines: tuple[tuple[str, object], ...]   # the pass's and scene's defines, sorted
+
+
 class PassPrograms:
     """Renderer's part: its programs, built on demand and recompiled when their files change."""
 
     def program(self, stages: dict[str, str], defines: dict) -> Program:
-        defines = {**defines, **self.extra_defines}
-        if self.count_de:
-            defines["COUNT_DE_EVALUATIONS"] = True
-        key = (tuple(sorted(stages.items())), tuple(sorted(defines.items())))
+        key = ProgramKey(self.options, tuple(sorted(stages.items())), tuple(sorted(defines.items())))
         if key not in self._programs:
-            self._programs[key] = Program(self.ctx, stages, defines, self.shader_dir)
+            self._programs[key] = Program(self.ctx, stages, {**defines, **self.options.defines()}, self.shader_dir)
         return self._programs[key]
 
     def programs_for(self, scene: Scene) -> dict[str, Program]:
-        block = scene.params.block
-        accelerated = scene.method == "accel"
-        common = de_defines(scene, self.de_kind, self.fixed_iterations)
-        common.update(precision_defines(self.precision, common))   # hook: app/gpu/precision_choice.py
-        shading = shading_defines(scene)     # app/model/shading.py: AO term (pass 3), exhausted rays and
-        ray_end = {k: shading.pop(k) for k in ("EXHAUSTED_BEST", "HIT_REFINE")}   # hit refinement (1, 2)
-        out = {}
-        if accelerated:
-            out["pass1"] = self.program({"compute_shader": "accel_pass1.comp"}, {
-                **common, **ray_end, "ACCELERATION_BLOCK_SIZE": block, "WORK_GROUP_X": WORK_GROUP[0],
-                "WORK_GROUP_Y": WORK_GROUP[1], "RIDING_THETA_SAFETY": f"{THETA_SAFETY:.6f}"})
-        march = {**common, **ray_end, "ACCELERATED": accelerated,
-                 "ACCELERATION_BLOCK_SIZE": block if accelerated else None}
-        bundles = scene.shadows and marches_bundles(self.precision)
-        shadow_steps = shadow_step_factor(self.precision)
-        shade = {**common, **shading, "SHADOWS": scene.shadows, "SHADOW_BUNDLES": bundles,
-                 "SHADOW_BUNDLE_SIZE": BUNDLE_TILE if bundles else None,
-                 "SHADOW_BUNDLE_COARSE": BUNDLE_COARSE if bundles else None,
-                 "SHADOW_STEP_FACTOR": shadow_steps if scene.shadows and shadow_steps > 1 else None,
-                 **look_defines(look_of(scene), scene.shadows)}   # app/model/look.py: trap colour, soft shadow, sRGB
-        if self.passes == "compute":
-            group = {"WORK_GROUP_X": PIXEL_WORK_GROUP[0], "WORK_GROUP_Y": PIXEL_WORK_GROUP[1]}
-            out["pass2"] = self.program({"compute_shader": "march_pass.comp"}, {**march, **group})
-            pass3 = self.program({"compute_shader": "shade_pass.comp"}, {**shade, **group})
-        else:
-            out["pass2"] = self.program({"vertex_shader": "fullscreen.vert", "fragment_shader": "march_pass.frag"},
-                                        march)
-            pass3 = self.program({"vertex_shader": "fullscreen.vert", "fragment_shader": "shade_pass.frag"}, shade)
-        # between passes 2 and 3 (the dict's order is the order the passes run in)
-        if bundles:
-            out["bundle"] = self.program({"compute_shader": "shadow_bundle.comp"}, {
-                **common, "SHADOW_BUNDLE_SIZE": BUNDLE_TILE, "SHADOW_BUNDLE_COARSE": BUNDLE_COARSE})
-        out["pass3"] = pass3
-        return out
+        return {name: self.program(stages, defines)
+                for name, (stages, defines) in pass_builds(scene, self.options).items()}
 
     def reload_changed(self) -> list[str]:
         """Recompile every program whose files changed; returns error texts (old programs kept)."""

@@ -11,14 +11,16 @@ image size. Large images are drawn in tiles (block-aligned rectangles) so that n
 draw runs long. A PassTimer (app/gpu/timing.py) times every pass and a DECounter (app/gpu/de_counts.py)
 counts DE evaluations in benchmark builds; render() only tells them where passes begin and end.
 
-The DE is specialised at compile time: an integer power takes the trig-free power map
-(`de="auto"`; `de="trig"` keeps Listing 2.1's trigonometry), and `fixed_iterations` compiles the
-iteration count in. Programs are cached by their defines, so a change of power or iterations
-compiles once and is then free.
+The build (fragment or compute passes, the DE's specialisation, the precision, DE counting) is one
+RenderOptions (app/gpu/options.py); the DE is specialised at compile time: an integer power takes the
+trig-free power map (`de="auto"`; `de="trig"` keeps Listing 2.1's trigonometry), and
+`fixed_iterations` compiles the iteration count in. Programs are cached by the options, their files
+and their defines, so a change of power or iterations compiles once and is then free.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 from pathlib import Path
@@ -31,6 +33,7 @@ from app.model import fractals
 from app.model.look import look_of
 from app.gpu.de_counts import DECounter
 from app.gpu.frame import Frame, accel_dtype  # noqa: F401 (Frame: importable here, as render's result)
+from app.gpu.options import PASS_TYPES, RenderOptions  # noqa: F401 (PASS_TYPES: importable here, as before)
 from app.gpu.pass_programs import BUNDLE_COARSE, BUNDLE_TILE, PassPrograms
 from app.gpu.specialisation import DE_KINDS, de_defines  # noqa: F401 (importable here, as before)
 from app.model.parameters import uniform_values
@@ -42,40 +45,39 @@ log = logging.getLogger(__name__)
 
 #: Tiles are multiples of 15 pixels (3 and 5 divide it) so acceleration blocks never straddle tiles.
 DEFAULT_TILE = (1920, 1080)
-#: how passes 2 and 3 run: full-screen fragment passes (the thesis' design) or compute passes
-PASS_TYPES = ("fragment", "compute")
 
 
 class Renderer(PassPrograms):
     def __init__(self, ctx: moderngl.Context, width: int, height: int, *,
-                 shader_dir: Path = SHADER_DIR, count_de_evaluations: bool = False,
-                 tile: tuple[int, int] = DEFAULT_TILE, extra_defines: dict | None = None,
-                 passes: str = "compute", de: str = "auto", fixed_iterations: bool = True,
-                 precision: str = "float"):
-        """extra_defines go into every program (e.g. DISABLE_BOUNDING_SKIP for a benchmark);
-        passes is one of PASS_TYPES, de one of DE_KINDS; precision "float" or "double"
-        (app/gpu/precision_choice.py; an attribute, may change between renders; double builds add
-        the shadow-bundle pass where a scene has shadows, pass_programs.marches_bundles)."""
-        if passes not in PASS_TYPES:
-            raise ValueError(f"passes must be one of {PASS_TYPES}, got {passes!r}")
-        if de not in DE_KINDS:
-            raise ValueError(f"de must be one of {DE_KINDS}, got {de!r}")
+                 options: RenderOptions | None = None, shader_dir: Path = SHADER_DIR,
+                 tile: tuple[int, int] = DEFAULT_TILE, **option_values):
+        """The build is `options`, or a RenderOptions of the keyword arguments given (its fields:
+        passes, de, fixed_iterations, precision, count_de_evaluations, extra_defines), not both.
+        `precision` may change between renders (an attribute). Large images are drawn in tiles of
+        at most `tile` pixels."""
+        if options is not None and option_values:
+            raise TypeError("give either options or its fields as keyword arguments, not both")
         self.ctx = ctx
-        self.extra_defines = dict(extra_defines or {})
+        self.options = options or RenderOptions(**option_values)
         self.shader_dir = Path(shader_dir)
-        self.count_de = count_de_evaluations
         self.tile = tile
-        self.passes, self.de_kind, self.fixed_iterations = passes, de, fixed_iterations
-        self.precision = precision
         self._bundles = None
-        self._programs: dict[tuple, object] = {}    # PassPrograms.program: key -> Program
+        self._programs: dict = {}                   # PassPrograms.program: ProgramKey -> Program
         self._owns_programs = True                  # False for a sibling(): its programs are shared
         self._missing_uniforms: set[tuple[str, str]] = set()
         self.timer = PassTimer(ctx)
-        self.counter: DECounter | None = None   # count_de: sized in resize()
+        self.counter: DECounter | None = None   # count_de_evaluations: sized in resize()
         self._accel = None
         self.width = self.height = 0
         self.resize(width, height)
+
+    @property
+    def precision(self) -> str:
+        return self.options.precision
+
+    @precision.setter
+    def precision(self, value: str) -> None:
+        self.options = dataclasses.replace(self.options, precision=value)
 
     # -- resources -----------------------------------------------------------------------------
     def resize(self, width: int, height: int) -> None:
@@ -89,7 +91,7 @@ class Renderer(PassPrograms):
             t.filter = (moderngl.NEAREST, moderngl.NEAREST)
         self.march_fbo = self.ctx.framebuffer([self.march_texture])
         self.color_fbo = self.ctx.framebuffer([self.color_texture])
-        if self.count_de:
+        if self.options.count_de_evaluations:
             self.counter = DECounter(self.ctx, width, height)
 
     def release_targets(self):
@@ -110,9 +112,7 @@ class Renderer(PassPrograms):
         """A renderer of another size with this one's build, sharing its compiled programs (a
         program's key holds no size), so that neither compiles what the other has; it leaves them
         to this renderer to release."""
-        twin = Renderer(self.ctx, width, height, shader_dir=self.shader_dir, count_de_evaluations=self.count_de,
-                        tile=self.tile, extra_defines=self.extra_defines, passes=self.passes, de=self.de_kind,
-                        fixed_iterations=self.fixed_iterations, precision=self.precision)
+        twin = Renderer(self.ctx, width, height, options=self.options, shader_dir=self.shader_dir, tile=self.tile)
         twin._programs, twin._owns_programs = self._programs, False
         return twin
 
