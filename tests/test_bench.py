@@ -218,12 +218,12 @@ def test_an_interrupted_sweep_keeps_what_it_measured(tmp_path, capsys, monkeypat
 def test_a_table_interrupted_in_the_ceiling_writes_an_incomplete_file(tmp_path, capsys, monkeypatch):
     """A stop while the ceiling probe runs, before any row: exit 130 and an empty table marked
     incomplete, no traceback."""
-    from app.analysis.bench import cli as bench_cli
+    from app.analysis.bench import plan_run
 
     def interrupt(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(bench_cli, "measure_ceiling", interrupt)
+    monkeypatch.setattr(plan_run, "measure_ceiling", interrupt)
     out = tmp_path / "t.json"
     assert main(["bench", "--scenes", "front", "--width", "16", "--height", "16", "--frames", "1",
                  "--methods", "classic", "--passes", "compute", "--shadows", "on", "--no-flip", "--no-skips",
@@ -237,35 +237,50 @@ def test_a_table_interrupted_in_the_ceiling_writes_an_incomplete_file(tmp_path, 
 def test_builds_multiply_methods_and_label_the_choice():
     built = methods.with_builds(methods.parse_methods("classic,accel3"), ["fragment", "compute"], ["trig"])
     assert [m.label for m in built] == ["classic/fragment", "accel3/fragment", "classic/compute", "accel3/compute"]
-    assert {m.build for m in built} == {("fragment", "trig", "none", "plain"), ("compute", "trig", "none", "plain")}
+    assert {m.build for m in built} == {("fragment", "trig", "plain"), ("compute", "trig", "plain")}
     assert main(["bench", "--passes", "vertex", "--out", "x.json"]) == 2
-    relaxed = methods.with_builds(methods.parse_methods("accel3"), ["compute"], ["auto"], ["none", "ban"])
-    assert [m.label for m in relaxed] == ["accel3/none", "accel3/ban"]
-    assert [m.build for m in relaxed] == [("compute", "auto", "none", "plain"), ("compute", "auto", "ban", "plain")]
-    assert main(["bench", "--relaxation", "fast", "--out", "x.json"]) == 2
-    shadowed = methods.with_builds(methods.parse_methods("classic"), ["compute"], ["auto"], ["none"],
-                                   ["plain", "bundles"])
+    shadowed = methods.with_builds(methods.parse_methods("classic"), ["compute"], ["auto"], ["plain", "bundles"])
     assert [m.label for m in shadowed] == ["classic/plain", "classic/bundles"]
-    assert main(["bench", "--shadow-rays", "fast", "--out", "x.json"]) == 2
+    assert [m.build for m in shadowed] == [("compute", "auto", "plain"), ("compute", "auto", "bundles")]
+    for bad in (["--shadow-rays", "riding"], ["--shadow-rays", "relaxed"], ["--looks", "fancy"]):
+        assert main(["bench", *bad, "--out", "x.json"]) == 2
+    assert main(["bench", "--relaxation", "ban", "--out", "x.json"]) == 2      # no such option any more
 
 
 def test_shadow_rays_pick_the_renderers_shadow_passes(tmp_path):
-    """--shadow-rays plain,riding,bundles renders each row with its own shadow passes (the riding
-    and bundle passes timed in its frame), speed-ups against the classic of the same build."""
+    """--shadow-rays plain,bundles renders each row with its own shadow passes (the bundle pass
+    timed and counted in its frame), speed-ups against the classic of the same build."""
     out = tmp_path / "sr.json"
     assert main(["bench", "--scenes", "front", "--width", "16", "--height", "16", "--frames", "1",
                  "--methods", "classic,accel3", "--shadows", "on", "--passes", "compute",
-                 "--shadow-rays", "plain,riding,bundles,relaxed", "--no-skips", "--no-flip", "--no-ceiling",
+                 "--shadow-rays", "plain,bundles", "--no-skips", "--no-flip", "--no-ceiling",
                  "--out", str(out)]) == 0
     rows = {r["method"]: r for r in json.loads(out.read_text())["configurations"]}
-    assert set(rows) == {f"{m}/{sr}" for m in ("classic", "accel3") for sr in ("plain", "riding", "bundles", "relaxed")}
-    for m in ("classic", "accel3"):   # over-relaxed shadow rays: fewer evaluations in pass 3
-        assert rows[f"{m}/relaxed"]["de_per_pixel"]["pass3"] < rows[f"{m}/plain"]["de_per_pixel"]["pass3"]
+    assert set(rows) == {f"{m}/{sr}" for m in ("classic", "accel3") for sr in ("plain", "bundles")}
     for label, r in rows.items():
-        shadow_pass = {"plain": set(), "riding": {"shadow"}, "bundles": {"bundle"}, "relaxed": set()}[r["shadow_rays"]]
-        assert {"shadow", "bundle"} & set(r["de_per_pixel"]) == shadow_pass, label
+        assert ("bundle" in r["de_per_pixel"]) == (r["shadow_rays"] == "bundles"), label
         assert r["finite"] and r["counting_build_identical"]
         assert (r["speedup_vs_classic_pct"] == 0.0) == label.startswith("classic"), label
+
+
+def test_looks_run_side_by_side_each_against_its_own_reference(tmp_path, capsys):
+    """--looks artist,thesis: every scene once per look, each row naming its look, its speed-up and
+    error against classic in the same look; the artist look's orbit trap costs DE evaluations in
+    pass 3 that the thesis look does not."""
+    out = tmp_path / "looks.json"
+    assert main(["bench", "--scenes", "front", "--width", "16", "--height", "16", "--frames", "1",
+                 "--methods", "classic,accel3", "--shadows", "on", "--passes", "compute", "--looks", "artist,thesis",
+                 "--no-skips", "--no-flip", "--no-ceiling", "--out", str(out)]) == 0
+    data = json.loads(out.read_text())
+    rows = {(r["look"], r["method"]): r for r in data["configurations"]}
+    assert set(rows) == {(look, m) for look in ("artist", "thesis") for m in ("classic", "accel3")}
+    assert [r["look"] for r in data["references"]] == ["artist", "thesis"]
+    for look in ("artist", "thesis"):
+        assert rows[(look, "classic")]["speedup_vs_classic_pct"] == 0.0
+        assert rows[(look, "accel3")]["error_vs_classic"]["hit_mask_disagreement_pct"] is not None
+    for m in ("classic", "accel3"):
+        assert rows[("artist", m)]["de_per_pixel"]["pass3"] > rows[("thesis", m)]["de_per_pixel"]["pass3"]
+    assert "| front (artist) | yes | accel3 |" in capsys.readouterr().out
 
 
 def _probe_points(invocations: int, samples: int) -> np.ndarray:

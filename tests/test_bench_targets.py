@@ -1,62 +1,126 @@
-"""bench/targets.py: each target read from a results folder, met or not, with how far."""
+"""app/analysis/bench/targets.py and `mandelbulb bench --check DIR`: every target read from a synthetic
+results folder, met, missed by how far, or not measured; the expected verdicts are computed from
+the synthetic numbers, not written out."""
 
 import json
-import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "bench"))
+import pytest
 
-import targets  # noqa: E402
+from app.analysis.bench import targets
+from app.analysis.bench.targets import TARGETS, check
+from app.cli import main
+from app.model.look import DEFAULT_LOOK
 
-
-def row(scene, method, ms, de, **kw):
-    passes = method.split("/")[1] if method.count("/") >= 2 else "compute"
-    return {"scene": scene, "method": method, "passes": passes, "de": "auto", "shadows": kw.pop("shadows", True),
-            "total_ms": {"median": ms, "n": 10 if ms else 0}, "de_per_pixel": {"total": de}, **kw}
+SCENES = ("front", "broccolis", "cave", "back")
 
 
-def write(folder, name, configurations):
-    (folder / name).write_text(json.dumps({"gpu": {"renderer": "Test GPU", "version": "4.6"}, "configurations": configurations}))
+def table_row(scene, method, ms, de, look=DEFAULT_LOOK, shadows=True, **kw):
+    return {"scene": scene, "look": look, "shadows": shadows, "method": method, "passes": "compute", "de": "auto",
+            "shadow_rays": "plain", "total_ms": {"median": ms, "n": 10 if ms else 0}, "de_per_pixel": {"total": de},
+            **kw}
 
 
-def test_targets_say_met_or_how_far(tmp_path, capsys):
-    write(tmp_path, "table-4k.json", [row("front", "accel3/plain", 1.6, 6.0), row("cave", "accel3/plain", 8.0, 29.0),
-                                       row("back", "accel3/plain", None, 6.0)])   # no GPU time: left out
-    write(tmp_path, "table-960.json", [
-        row("front", "classic/compute/auto", 0.60, 20.0, ceiling_fraction={"ceiling": 0.3}),
-        row("front", "accel3/compute/auto", 0.20, 6.0, ceiling_fraction={"ceiling": 0.6},
-            error_vs_thesis_path={"hit_mask_disagreement_pct": 0.05, "flip": 0.004})])
-    (tmp_path / "shadow-rays-diff.md").write_text("front, riding: 0 hit pixels darker, 3 lighter, of 1000; 2 of 500 lit "
-                                                  "pixels darker (0.400 % of lit pixels changed)\n")
-    write(tmp_path, "front-float-960.json", [row("front", "accel3", 0.5, 9.0)])
-    write(tmp_path, "front-double-960.json", [row("front", "accel3", 2.5, 9.0)])
-    sys.argv = ["targets.py", str(tmp_path)]
-    assert targets.main() == 0
-    text = capsys.readouterr().out
-    assert "Test GPU" in text
-    assert "| 3840 x 2160 with shadows >= 500 fps, front | 625 fps (1.600 ms) | yes |" in text
-    assert "| 3840 x 2160 with shadows >= 500 fps, cave | 125 fps (8.000 ms) | no: 4.00x too slow |" in text
-    assert ", back |" not in text
-    assert "accel3 >= 2.0x classic | 3.00x (1 of 4 scenes) | yes |" in text
-    assert "DE/px accel3 <= 0.5x classic | 0.30x | yes |" in text
-    assert "50 % of the ceiling, compute passes | 30-60 % | no |" in text
-    assert "masks differ on <= 0.050 %, FLIP 0.0040 | yes |" in text
-    assert "| riding shadow rays change <= 0.1 % of lit pixels (light 0's shadow) | 0.400 % | no |" in text
-    assert "double <= 4x float | 5.00x (0.500 -> 2.500 ms) | no |" in text
+def write(folder, name, data):
+    (folder / f"{name}.json").write_text(json.dumps(data))
 
 
-def test_a_missing_folder_is_one_line(tmp_path, capsys):
-    sys.argv = ["targets.py", str(tmp_path / "none")]
-    assert targets.main() == 2
-    assert capsys.readouterr().err.count("\n") == 1
+def target(metric, measurement, bound=None):
+    return next(t for t in TARGETS if t.metric == metric and t.measurement == measurement
+                and (bound is None or t.bound == bound))
 
 
-def test_rows_are_found_by_their_fields_whatever_their_labels(tmp_path, capsys):
-    """bench/run_gpu_quick.sh runs one DE, so its labels carry no /auto tag: the rows are the same."""
-    write(tmp_path, "table-960.json", [row("cave", "classic/compute", 1.0, 50.0, shadows=False),
-                                       row("cave", "accel3/compute", 0.5, 15.0, shadows=False)])
-    sys.argv = ["targets.py", str(tmp_path)]
-    assert targets.main() == 0
-    text = capsys.readouterr().out
-    assert "shadows off: accel3 >= 2.5x classic | 2.00x (1 of 4 scenes) | no |" in text
-    assert "shadows off: DE/px accel3 <= 0.4x classic | 0.30x | yes |" in text
+def line_of(text, t):
+    """(measured, verdict) of the target's row of the check's table."""
+    row = next(line for line in text.splitlines() if line.startswith(f"| {t.text} |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    return cells[-2], cells[-1]
+
+
+@pytest.fixture
+def folder(tmp_path):
+    ms_4k = {"front": 1.5, "broccolis": 0.9, "cave": 3.0, "back": None}       # back: no trusted GPU time
+    write(tmp_path, "4k", {"configurations": [table_row(s, "accel3", ms, 10.0) for s, ms in ms_4k.items()]
+                           + [table_row("cave", "accel3", 0.1, 10.0, look="thesis"),     # another look: not read
+                              table_row("cave", "classic", 0.2, 10.0)]})
+    write(tmp_path, "ceiling", {"ceiling": {"auto": {"saturated_iterations": 200e9},
+                                            "trig": {"saturated_iterations": 900e9}}})
+    write(tmp_path, "poster", {"rows": [{"scene": "front", "rc": 0, "seconds": 45.0, "max_rss_mib": 3072.0}]})
+    write(tmp_path, "animate", {"rows": [{"output": "png", "frames": 100, "fps": 300.0, "rc": 0},
+                                         {"output": "video", "frames": 50, "fps": 60.0, "rc": 0}]})
+    table = []
+    for s, (c_ms, a_ms, c_de, a_de) in {"front": (1.0, 0.5, 20.0, 6.0), "cave": (2.0, 1.0, 50.0, 30.0)}.items():
+        for shadows in (False, True):
+            table += [table_row(s, "classic", c_ms, c_de, look="thesis", shadows=shadows, speedup_vs_classic_gpu_pct=0.0),
+                      table_row(s, "accel3", a_ms, a_de, look="thesis", shadows=shadows,
+                                speedup_vs_classic_gpu_pct=100.0 * (c_ms / a_ms - 1.0))]
+    write(tmp_path, "table-960", {"configurations": table})
+    write(tmp_path, "defaults-960", {"configurations": [
+        table_row(s, "accel3", 1.0, 5.0, error_vs_classic={"flip": f}) for s, f in zip(SCENES, (0.004, 0.02, 0.009, 0.001))]})
+    (tmp_path / "manifest.json").write_text(json.dumps({"suite": "gpu", "gpu": "Test GPU", "commit": "abc123"}))
+    return tmp_path
+
+
+def test_each_target_is_met_missed_by_how_far_or_not_measured(folder):
+    text = check(folder)
+    assert "suite gpu" in text and "Test GPU" in text and "commit abc123" in text
+    assert len([line for line in text.splitlines() if line.startswith("| ") and "---" not in line]) == len(TARGETS) + 1
+    # 4K, <= 2 ms and <= 1 ms in every scene: the worst of the three trusted rows is cave's 3.0 ms
+    for bound in (2.0, 1.0):
+        measured, verdict = line_of(text, target("gpu_ms", "4k", bound))
+        assert measured == "worst: 3.000 ms (cave), 3 of 4 measured"
+        assert verdict == f"missed by {3.0 / bound:.2f}x"
+    # the ceiling: 200 G/s against 2.5 x 163 G/s
+    measured, verdict = line_of(text, target("ceiling_iterations", "ceiling"))
+    assert measured == "200.0 G iterations/s" and verdict == f"missed by {2.5 * 163e9 / 200e9:.2f}x"
+    # the poster: its time met, its memory 3 GiB against 2
+    assert line_of(text, target("seconds", "poster")) == ("45.0 s", "met")
+    assert line_of(text, target("rss_gib", "poster")) == ("3.00 GiB", f"missed by {3.0 / 2.0:.2f}x")
+    assert line_of(text, target("fps", "animate", 240.0)) == ("300.0 fps", "met")
+    assert line_of(text, target("fps", "animate", 120.0))[1] == f"missed by {120 / 60:.2f}x"
+    # FLIP of accel3 against classic: broccolis' 0.02 is the worst of four
+    assert line_of(text, target("flip_vs_classic", "defaults-960")) == ("worst: 0.0200 FLIP (broccolis)",
+                                                                         f"missed by {0.02 / 0.01:.2f}x")
+    # 960 x 960: accel3 2x (front) and 2x (cave) as fast as classic: met with shadows (>= 2), missed without (>= 2.5)
+    with_shadows = next(t for t in TARGETS if t.metric == "speedup_vs_classic" and dict(t.where)["shadows"] is True)
+    without = next(t for t in TARGETS if t.metric == "speedup_vs_classic" and dict(t.where)["shadows"] is False)
+    assert line_of(text, with_shadows)[1] == "met"
+    assert line_of(text, without)[1] == f"missed by {2.5 / 2.0:.2f}x"
+    # DE/px against classic: cave's 30 / 50 is the worst, read from the classic row of the same configuration
+    de_without = next(t for t in TARGETS if t.metric == "de_vs_classic" and dict(t.where)["shadows"] is False)
+    assert line_of(text, de_without) == ("worst: 0.60 x classic's DE/px (cave), 2 of 4 measured",
+                                         f"missed by {0.6 / 0.4:.2f}x")
+    # no file: not measured
+    for t in TARGETS:
+        if t.measurement in ("deep-zoom", "counts-960", "de-accuracy"):
+            assert line_of(text, t) == ("-", "not measured")
+
+
+def test_a_stopped_command_is_a_lower_bound(folder):
+    """A poster stopped by its cap took at least its seconds: past the bound that is a miss by at
+    least so much; short of it, nothing is known."""
+    write(folder, "poster", {"complete": False, "rows": [{"scene": "front", "rc": -15, "stopped": True,
+                                                          "seconds": 75.0, "max_rss_mib": 1024.0}]})
+    text = check(folder)
+    assert line_of(text, target("seconds", "poster")) == ("at least 75.0 s (an incomplete run)",
+                                                          f"missed by at least {75 / 60:.2f}x")
+    assert line_of(text, target("rss_gib", "poster")) == ("-", "not measured")   # at least 1 GiB: under 2 says nothing
+    write(folder, "poster", {"rows": [{"scene": "front", "rc": 1, "seconds": 3.0, "max_rss_mib": 100.0}]})
+    assert line_of(check(folder), target("seconds", "poster")) == ("-", "not measured")   # a failed render
+
+
+def test_check_on_the_command_line(folder, capsys):
+    assert main(["bench", "--check", str(folder)]) == 0
+    out = capsys.readouterr().out
+    assert out.count("| ") > len(TARGETS) and "not measured" in out
+    assert main(["bench", "--check", str(folder / "none")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no results folder" in err
+
+
+def test_targets_name_their_suite_measurement_and_metric():
+    """Every target is checkable: its suite declares its measurement, its metric exists, its rows'
+    fields are ones the files carry."""
+    from app.analysis.bench.suites import SUITES
+    for t in TARGETS:
+        assert t.measurement in {m.name for m in SUITES[t.suite].measurements}, t
+        assert t.metric in targets.METRICS and t.comparison in ("<=", ">=") and t.bound > 0, t

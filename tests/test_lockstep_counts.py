@@ -1,18 +1,13 @@
-"""bench/lockstep_counts.py: a warp's cost is 32 x its slowest lane, read from the counting build's
-per-invocation slots."""
-import sys
-from pathlib import Path
-
+"""app/analysis/bench/lockstep.py (the lockstep suite): a warp's cost is 32 x its slowest lane, read
+from the counting build's per-invocation slots."""
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "bench"))
-
-from lockstep_counts import lockstep, measure  # noqa: E402
-
-from app.analysis.bench.methods import configure, parse_methods  # noqa: E402
-from app.gpu.renderer import Renderer  # noqa: E402
-from app.model.params import load_scene  # noqa: E402
+from app.analysis.bench.lockstep import lockstep, lockstep_markdown, measure, measure_lockstep
+from app.analysis.bench.methods import configure, parse_methods
+from app.analysis.bench.suites import LOCKSTEP
+from app.gpu.renderer import Renderer
+from app.model.params import load_scene
 
 
 def test_a_warp_costs_its_slowest_lane_times_its_lanes():
@@ -36,7 +31,7 @@ def test_slots_add_up_to_the_counts_and_lockstep_bounds_them(gl_context):
         r.counter.keep_slots = True
         classic, accel3 = parse_methods("classic,accel3")
         scene = configure(load_scene("cave"), accel3, True, size, size)
-        row = measure(r, scene, size, scene.params.block)
+        row = measure(r, scene)
         counts = r.read().de_evaluations
         for name in ("pass1", "pass2", "pass3"):
             assert row[name]["de_per_pixel"] * size * size == pytest.approx(counts[name], rel=1e-12)
@@ -44,7 +39,7 @@ def test_slots_add_up_to_the_counts_and_lockstep_bounds_them(gl_context):
             assert row[name]["lockstep_per_pixel"] >= row[name]["de_per_pixel"] > 0
         assert row["pass2"]["lockstep_per_pixel"] > row["pass2"]["de_per_pixel"]   # rays differ in length
         latency = {"per_evaluation_s": 1e-6, "per_iteration_s": 1e-7}
-        row = measure(r, scene, size, scene.params.block, latency)
+        row = measure(r, scene, latency)
         slots = r.counter.slots["pass2"]
         longest = max(1e-6 * e + 1e-7 * i for e, i in slots.tolist())
         assert row["pass2"]["floor_ms"] == pytest.approx(1e3 * longest)
@@ -53,22 +48,16 @@ def test_slots_add_up_to_the_counts_and_lockstep_bounds_them(gl_context):
         r.release()
 
 
-def test_refill_split():
-    from lockstep_counts import refill_split
-    assert refill_split(960, 960) == (960 * 960, 64 * 7)
-    assert refill_split(37, 23) == (5 * 6 * 32, 64)      # 5 x 6 blocks of 8 x 4; a ray per lane
-
-
-def test_refill_model_hands_a_free_lane_the_next_ray():
-    """A 16 x 16 image as one group of 64 lanes with 4 rays each, ray 0 of cost 100, the rest 1. The
-    grid's 8 warps: the slow one runs 100 steps, the others 1. With refill the first 64 rays go to
-    lanes 0..63, and the 192 others to whichever lane is free first (ties by lane): lanes 1..63 take
-    three rounds of 63 and lanes 1, 2, 3 the last three, so warp 0 runs 100 steps (lane 0) and warp 1
-    4."""
-    from lockstep_counts import refill_lockstep
-    counts = np.ones(16 * 16, np.uint32)
-    counts[0] = 100
-    assert lockstep(counts, 16, 16) == 32 * 100 + 7 * 32
-    assert refill_lockstep(counts, 16, 16, per_group=256) == 32 * 100 + 32 * 4
-    uniform = np.full(16 * 16, 3, np.uint32)
-    assert refill_lockstep(uniform, 16, 16, per_group=256) == lockstep(uniform, 16, 16)   # nothing to balance
+def test_the_lockstep_measurement_writes_a_row_per_configuration(gl_context):
+    """The suite's measurement at a tiny size: one row per scene, shadows and method, each row's
+    lockstep count at least its plain count, and a table row for each (no clock on llvmpipe)."""
+    m = LOCKSTEP.with_overrides(size=(24, 16), frames=1)
+    out = {}
+    measure_lockstep(gl_context, m, out)
+    rows = out["rows"]
+    assert len(rows) == len(m.scenes) * 2 * len(m.methods)
+    for row in rows.values():
+        assert row["total"]["lockstep_per_pixel"] >= row["total"]["de_per_pixel"] > 0
+    assert out["size"] == [24, 16]
+    text = lockstep_markdown(out)
+    assert all(f"| {r['scene']} | {'on' if r['shadows'] else 'off'} | {r['method']} |" in text for r in rows.values())

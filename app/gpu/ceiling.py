@@ -83,7 +83,7 @@ def de_latency(ctx, scene: Scene, *, de_kind: str = "auto", repeats: int = 5, ch
     one warp, each evaluation's point waiting for the last result, as a march's do), on saturated
     points (every iteration run) and escaping ones: `KIND_s` per evaluation and `KIND_iterations`
     per evaluation; from the two, time = per_evaluation_s + per_iteration_s x iterations. A pass
-    lasts at least its longest such chain (bench/lockstep_counts.py). clock "gpu": timer queries,
+    lasts at least its longest such chain (app/analysis/bench/lockstep.py). clock "gpu": timer queries,
     None where they are not trusted (llvmpipe); "wall": perf_counter around each finished dispatch
     (driver overhead included: a check of the probe where no GPU clock is)."""
     timer = PassTimer(ctx)

@@ -51,8 +51,14 @@ def ceiling_markdown(ceiling: dict) -> str:
             + ". `iterations/s of ceiling` is each frame's iterations per second over the ceiling's.")
 
 
+def _scene(row: dict, looks: bool) -> str:
+    """A row's scene, with its look where a table runs more than one."""
+    return f"{row['scene']} ({row.get('look', 'thesis')})" if looks else row["scene"]
+
+
 def table_markdown(result: dict) -> str:
     cfg = result["configurations"]
+    looks = len({c.get("look") for c in cfg + result.get("skips", [])}) > 1
     lines = ["### Time", "",
              "| scene | shadows | method | GPU ms/frame | GPU IQR | GPU min..max | wall ms/frame | pass1 GPU ms "
              "| pass2 GPU ms | pass3 GPU ms | fps (wall) | speed-up vs classic, GPU | speed-up vs classic, wall "
@@ -61,7 +67,7 @@ def table_markdown(result: dict) -> str:
         g, w, p = c["total_ms"], c["wall_ms"], c["passes_ms"]
         trusted = bool(g.get("n"))
         lines.append(
-            f"| {c['scene']} | {'yes' if c['shadows'] else 'no'} | {c['method']} | {_gpu(g)} | "
+            f"| {_scene(c, looks)} | {'yes' if c['shadows'] else 'no'} | {c['method']} | {_gpu(g)} | "
             + (f"{fnum(g['q1'])}..{fnum(g['q3'])} | {fnum(g['min'])}..{fnum(g['max'])}" if trusted else "- | -")
             + f" | {fnum(w['median'])} | "
             + " | ".join(_gpu(p.get(k)) for k in ("pass1", "pass2", "pass3"))
@@ -79,7 +85,7 @@ def table_markdown(result: dict) -> str:
     for c in cfg:
         e, v = c["error_vs_reference"], c.get("error_vs_classic") or {}
         lines.append(
-            f"| {c['scene']} | {'yes' if c['shadows'] else 'no'} | {c['method']} | "
+            f"| {_scene(c, looks)} | {'yes' if c['shadows'] else 'no'} | {c['method']} | "
             f"{fnum(e['hit_mask_disagreement_pct'], '.2f')} | {fnum(e['depth_rel_error_median'], '.1e')} | "
             f"{fnum(e['depth_rel_error_p99'], '.1e')} | {fnum(e['flip'], '.4f')} | {fnum(e.get('flip_lighting'), '.4f')} | "
             f"{fnum(e['psnr_db'], '.1f')} | {fnum(v.get('hit_mask_disagreement_pct'), '.2f', '-')} | "
@@ -93,7 +99,7 @@ def table_markdown(result: dict) -> str:
                   "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for s in result["skips"]:
             lines.append(
-                f"| {s['scene']} | {s['what']} | {s['method']} | {_gpu(s['with_gpu_ms'])} | "
+                f"| {_scene(s, looks)} | {s['what']} | {s['method']} | {_gpu(s['with_gpu_ms'])} | "
                 f"{_gpu(s['without_gpu_ms'])} | {_pct(s['saved_gpu_pct'])} | {fnum(s['with_wall_ms']['median'])} | "
                 f"{fnum(s['without_wall_ms']['median'])} | {_pct(s['saved_wall_pct'])} | "
                 f"{fnum(s['with_de_per_pixel']['total'], '.1f')} | {fnum(s['without_de_per_pixel']['total'], '.1f')} | "

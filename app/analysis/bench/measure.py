@@ -36,8 +36,8 @@ def de_per_pixel(counts: dict[str, int], width: int, height: int) -> dict:
     return out
 
 
-#: a build's (passes, DE, relaxation, shadow rays) where it names fewer
-BUILD_DEFAULTS = ("compute", "auto", "none", "plain")
+#: a build's (passes, DE, shadow rays) where it names fewer
+BUILD_DEFAULTS = ("compute", "auto", "plain")
 
 
 class Bench:
@@ -59,19 +59,18 @@ class Bench:
         return renderer
 
     def renderer(self, counting: bool = False, define: str | None = None, build: tuple = ("compute", "auto")):
-        """build: (passes, de[, relaxation[, shadow_rays]]), as Method.build gives it; one renderer per
-        distinct build (the relaxation defaults to none, the shadow rays to plain, and the
-        COUNT_DE_EVALUATIONS skip is the counting build)."""
+        """build: (passes, de[, shadow_rays]), as Method.build gives it; one renderer per distinct
+        build (the shadow rays default to plain; the COUNT_DE_EVALUATIONS skip is the counting
+        build)."""
         if define == "COUNT_DE_EVALUATIONS":
             counting, define = True, None
         build = tuple(build) + BUILD_DEFAULTS[len(build):]
         key = (counting, define, build)
         if key not in self._renderers:
-            passes, de, relaxation, shadow_rays = build
+            passes, de, shadow_rays = build
             self._renderers[key] = self._Renderer(self.ctx, self.width, self.height, count_de_evaluations=counting,
                                                   extra_defines={define: True} if define else {},
-                                                  passes=passes, de=de, relaxation=relaxation,
-                                                  **shadow_ray_options(shadow_rays))
+                                                  passes=passes, de=de, **shadow_ray_options(shadow_rays))
         return self._renderers[key]
 
     def release(self):

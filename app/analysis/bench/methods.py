@@ -1,5 +1,5 @@
 """bench's methods (classic, accel3, accel5; riding-factor and build variants), the scenes configured
-for them, and the reference render's parameters."""
+for them (in a look), and the reference render's parameters."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import itertools
 from dataclasses import dataclass
 
 from app.errors import UserError
+from app.model.look import LOOKS, THESIS, Look, look_name, look_of
 from app.model.params import BLOCK_SIZES, METHODS, PARAMETERS, ParameterError, RenderParams, Scene
 
 
@@ -24,46 +25,44 @@ REFERENCE_ALPHA_DIVISOR = 10.0
 class Method:
     """A rendering method as benchmarked: `label` in tables, `method` and `block` for the Scene;
     `riding_factor` (labels like accel3@0.75) overrides the parameter for accel variants; `passes`
-    and `de` pick the renderer's build (renderer.PASS_TYPES, renderer.DE_KINDS), `relaxation` the
-    march's step rule (march_relaxation.RELAXATIONS), `shadow_rays` how shadow rays are accelerated
-    (SHADOW_RAYS: plain, riding from the light, bundles, over-relaxed)."""
+    and `de` pick the renderer's build (renderer.PASS_TYPES, renderer.DE_KINDS), `shadow_rays` how
+    light 1's shadow rays march (SHADOW_RAYS)."""
     label: str
     method: str
     block: int
     riding_factor: float | None = None
     passes: str = "compute"
     de: str = "auto"
-    relaxation: str = "none"
     shadow_rays: str = "plain"
 
     @property
-    def build(self) -> tuple[str, str, str, str]:
-        return self.passes, self.de, self.relaxation, self.shadow_rays
+    def build(self) -> tuple[str, str, str]:
+        return self.passes, self.de, self.shadow_rays
 
 
-#: how shadow rays are accelerated: not at all, riding on a ray from the light (Renderer's
-#: accelerate_shadows, docs/shadow-riding.md), in bundles (shadow_bundles, docs/shadow-bundles.md),
-#: or with over-relaxed steps (shadow_omega = SHADOW_OMEGA, docs/shadow-relaxation.md)
-SHADOW_RAYS = ("plain", "riding", "bundles", "relaxed")
-SHADOW_OMEGA = 1.5
+#: how light 1's shadow rays march: each on its own (plain, the default), or in bundles that share
+#: a march per tile (Renderer's shadow_bundles, docs/shadow-bundles.md; double builds always do)
+SHADOW_RAYS = ("plain", "bundles")
+
+#: the shadow rays that renders march by default (Renderer without shadow-ray options)
+SHIPPED_SHADOW_RAYS = "plain"
 
 
 def shadow_ray_options(kind: str) -> dict:
     """The Renderer keyword arguments of a SHADOW_RAYS kind."""
-    return {"plain": {}, "riding": {"accelerate_shadows": True}, "bundles": {"shadow_bundles": True},
-            "relaxed": {"shadow_omega": SHADOW_OMEGA}}[kind]
+    return {"plain": {}, "bundles": {"shadow_bundles": True}}[kind]
 
 
 def with_builds(methods: list[Method], passes: list[str], des: list[str],
-                relaxations: list[str] = ("none",), shadow_rays: list[str] = ("plain",)) -> list[Method]:
-    """Every method once per pass type, DE kind, relaxation and shadow-ray acceleration; labels gain
-    /PASSES/DE/RELAXATION/SHADOW_RAYS where there is a choice."""
+                shadow_rays: list[str] = ("plain",)) -> list[Method]:
+    """Every method once per pass type, DE kind and shadow-ray kind; labels gain
+    /PASSES/DE/SHADOW_RAYS where there is a choice."""
     out = []
-    for p, d, x, sr in itertools.product(passes, des, relaxations, shadow_rays):
+    for p, d, sr in itertools.product(passes, des, shadow_rays):
         for m in methods:
             tag = "".join(f"/{v}" for v, many in ((p, len(passes) > 1), (d, len(des) > 1),
-                                                  (x, len(relaxations) > 1), (sr, len(shadow_rays) > 1)) if many)
-            out.append(dataclasses.replace(m, label=m.label + tag, passes=p, de=d, relaxation=x, shadow_rays=sr))
+                                                  (sr, len(shadow_rays) > 1)) if many)
+            out.append(dataclasses.replace(m, label=m.label + tag, passes=p, de=d, shadow_rays=sr))
     return out
 
 
@@ -118,6 +117,40 @@ def configure(scene: Scene, method: Method, shadows: bool, width: int, height: i
     p = dataclasses.replace(scene.params, block=method.block, **params)
     return dataclasses.replace(scene, method=method.method, shadows=shadows, width=width, height=height,
                                params=p)
+
+
+#: the look's shading features a bench look may add to a preset (PRESET+FEATURE, app/model/look.py)
+LOOK_FEATURES = ("orbit_trap", "soft_shadows", "srgb")
+
+
+def parse_look(spec: str) -> Look:
+    """A bench look: a preset of LOOKS, optionally with features of LOOK_FEATURES turned on
+    (`thesis+orbit_trap`: the thesis look with the trap's colour), to time one feature at a time."""
+    name, *features = spec.split("+")
+    bad = [f for f in features if f not in LOOK_FEATURES]
+    if name not in LOOKS or bad:
+        raise UserError(f"unknown look {spec!r}: a preset ({', '.join(LOOKS)}) with any of "
+                        f"+{', +'.join(LOOK_FEATURES)}, e.g. thesis+soft_shadows")
+    return dataclasses.replace(LOOKS[name], **{f: True for f in features})
+
+
+def with_looks(scenes: list[Scene], looks: list[str] | None) -> list[Scene]:
+    """Each scene once per look (parse_look), scene by scene; None: each scene in its own look (its
+    file's, else the thesis look)."""
+    if looks is None:
+        return list(scenes)
+    parsed = [parse_look(spec) for spec in looks]
+    return [dataclasses.replace(s, look=look) for s in scenes for look in parsed]
+
+
+def look_label(scene: Scene) -> str:
+    """A row's `look`: the preset of the scene's shading (thesis, artist), else the thesis look plus
+    its features (thesis+srgb), as parse_look reads it; "custom" for a penumbra of its own."""
+    look = look_of(scene)
+    name = look_name(look)
+    if name != "custom" or look.penumbra != THESIS.penumbra:
+        return name
+    return "+".join(["thesis", *(f for f in LOOK_FEATURES if getattr(look, f))])
 
 
 def reference_params(params: RenderParams, *, alpha: float | None = None,

@@ -9,20 +9,27 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from app.analysis import metrics
-from app.analysis.bench.methods import SHADOW_RAYS, Method, parse_methods, split_list, sweep_values, with_builds
+from app.analysis.bench.methods import (SHADOW_RAYS, Method, parse_methods, split_list, sweep_values, with_builds,
+                                        with_looks)
 from app.analysis.bench.notes import SKIPS
 from app.analysis.bench import plot as plotting
 from app.analysis.bench.sweep import ERROR_METRICS
 from app.analysis.results import check_target
 from app.errors import UserError
-from app.gpu.march_relaxation import RELAXATIONS
 from app.gpu.renderer import DE_KINDS, PASS_TYPES
 from app.model import shading
+from app.model.look import LOOKS
 from app.model.params import PARAMETERS, Scene, builtin_scenes, load_scene
+
+
+#: the table's and the sweep's image size where --width / --height do not say
+DEFAULT_SIZE = 960
 
 
 @dataclass
 class Plan:
+    width: int
+    height: int
     frames: int
     scenes: list[Scene]
     methods: list[Method]
@@ -30,6 +37,7 @@ class Plan:
     shadow_modes: list[bool]
     out: Path
     plot: Path | None = None
+    markdown: Path | None = None     # a suite's measurement: the tables also go to this file
     alphas: list = field(default_factory=list)
     sweep_steps: list = field(default_factory=list)
     iterations: list = field(default_factory=list)
@@ -37,20 +45,25 @@ class Plan:
 
 
 def plan(args, default_scenes) -> Plan:
-    if args.width < 1 or args.height < 1 or args.width > 16384 or args.height > 16384:
+    width = DEFAULT_SIZE if args.width is None else args.width
+    height = DEFAULT_SIZE if args.height is None else args.height
+    if width < 1 or height < 1 or width > 16384 or height > 16384:
         raise UserError("--width and --height must be in [1, 16384]")
     frames = args.frames if args.frames is not None else (10 if args.sweep else 30)
     if frames < 1 or args.warmup < 1:
         raise UserError("--frames and --warmup must be at least 1")
-    scenes = [dataclasses.replace(s, **shading.overrides(args)) for s in _scenes(args.scenes)]   # --ao, --exhausted
+    looks = None if args.looks is None else split_list(args.looks)
+    if looks == []:
+        raise UserError(f"--looks needs at least one look ({', '.join(LOOKS)})")
+    scenes = with_looks([dataclasses.replace(s, **shading.overrides(args)) for s in _scenes(args.scenes)],  # --ao ...
+                        looks)
     passes = args.passes or ("compute" if args.sweep else "fragment,compute")
     methods = with_builds(parse_methods(args.methods), _choices(passes, PASS_TYPES, "--passes"),
                           _choices(args.de, DE_KINDS, "--de"),
-                          _choices(args.relaxation, RELAXATIONS, "--relaxation"),
                           _choices(args.shadow_rays, SHADOW_RAYS, "--shadow-rays"))
     shadow_mode = args.shadows or ("on" if args.sweep else "both")
-    pl = Plan(frames, scenes, methods, _param_overrides(args), {"both": [True, False], "on": [True],
-                                                                "off": [False]}[shadow_mode], out=Path("."))
+    pl = Plan(width, height, frames, scenes, methods, _param_overrides(args),
+              {"both": [True, False], "on": [True], "off": [False]}[shadow_mode], out=Path("."))
     if args.sweep:
         _plan_sweep(args, pl)
     if args.flip and not metrics.flip_available():

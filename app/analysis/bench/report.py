@@ -13,6 +13,7 @@ from app.analysis.bench.notes import IDLE_NOTE
 from app.analysis.bench.sweep import aggregate_sweep, defaults_verdict
 from app.analysis.results import gpu_info, write_json
 from app.model.params import RenderParams
+from app.output.atomic import write_text
 
 NOTES = ["speedup_vs_classic_pct = 100 (classic median ms / median ms - 1), as Table 6.1's 'speed up'",
          "flip/psnr_db compare the displayed images; flip_lighting/psnr_lighting_db divide the "
@@ -29,23 +30,30 @@ def reference_text(args, pl) -> str:
                                                      if args.sweep else {}))))
 
 
-def finish(args, pl, ctx, result: dict, *, interrupted: bool, done: int, started, noise) -> int:
+def finish(args, pl, ctx, result: dict, *, stopped_by: str | None, done: int, started, noise,
+           command: list[str] | None = None, echo: bool = True, extra: dict | None = None) -> None:
+    """Write the JSON (and the markdown file of a suite's measurement), print the tables unless
+    `echo` is off. stopped_by: None for a complete run, else what stopped it (app/analysis/bench/
+    stops.py: "interrupted" or "time cap")."""
     from app.gpu.context import describe
 
     data = {
         "mandelbulb_bench": 1, "mode": "sweep" if args.sweep else "table",
-        "complete": not interrupted, "steps_done": done, "steps_planned": pl.steps,
+        "complete": stopped_by is None, "stopped_by": stopped_by, "steps_done": done, "steps_planned": pl.steps,
         "gpu": gpu_info(ctx), "driver": ctx.info.get("GL_VERSION"), "device": describe(ctx),
-        "resolution": [args.width, args.height], "frames": pl.frames, "warmup": args.warmup,
-        "started_utc": started.isoformat(timespec="seconds"), "command": ["mandelbulb", *sys.argv[1:]],
+        "resolution": [pl.width, pl.height], "frames": pl.frames, "warmup": args.warmup,
+        "started_utc": started.isoformat(timespec="seconds"),
+        "command": command or ["mandelbulb", *sys.argv[1:]],
         "reference": reference_text(args, pl),
         "gpu_depth_noise_world_units": noise,
         "notes": NOTES,
+        **(extra or {}),
         **result,
     }
-    header = (f"mandelbulb bench on {describe(ctx)}, {args.width} x {args.height}, median of {pl.frames} frames "
+    header = (f"mandelbulb bench on {describe(ctx)}, {pl.width} x {pl.height}, median of {pl.frames} frames "
               f"after {args.warmup} warm-up frames.\nReference: {data['reference']}."
-              + (f"\n**Incomplete**: interrupted after {done} of {pl.steps} steps." if interrupted else ""))
+              + (f"\n**Incomplete**: {'stopped at its time cap' if stopped_by == 'time cap' else 'interrupted'} "
+                 f"after {done} of {pl.steps} steps." if stopped_by else ""))
     if args.sweep:
         points = aggregate_sweep(result["configurations"], result["settings"], args.error, args.cost)
         verdict = defaults_verdict(points)
@@ -56,11 +64,15 @@ def finish(args, pl, ctx, result: dict, *, interrupted: bool, done: int, started
     else:
         text = header + "\n\n" + table_markdown(result)
     write_json(data, pl.out)          # what was measured is on disk before anything else can fail
-    print(text)
+    if pl.markdown is not None:
+        title = f"## {extra['measurement']}\n\n{extra['what']}.\n\n" if extra and "what" in extra else ""
+        write_text(pl.markdown, title + text + "\n")
+    if echo:
+        print(text)
     if pl.plot is not None:
         plotting.write_plot(points, pl.plot, cost=args.cost, error=args.error,
-                            title=f"{describe(ctx)}\n{args.width} x {args.height}, scenes: "
-                                  f"{', '.join(s.name for s in pl.scenes)}, "
+                            title=f"{describe(ctx)}\n{pl.width} x {pl.height}, scenes: "
+                                  f"{', '.join(dict.fromkeys(s.name for s in pl.scenes))}, "
                                   f"shadows {'on' if pl.shadow_modes[0] else 'off'}")
-    print(f"\nwrote {pl.out}" + (f" and {pl.plot}" if pl.plot is not None else ""))
-    return 130 if interrupted else 0
+    if echo:
+        print(f"\nwrote {pl.out}" + (f" and {pl.plot}" if pl.plot is not None else ""))

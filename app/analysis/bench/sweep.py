@@ -11,7 +11,7 @@ import numpy as np
 
 from app.analysis.bench.markdown import fnum
 from app.analysis.bench.measure import Bench, de_per_pixel
-from app.analysis.bench.methods import Method, configure, reference_scene
+from app.analysis.bench.methods import Method, configure, look_label, reference_scene
 from app.model.params import PARAMETERS, Scene
 
 
@@ -50,20 +50,21 @@ def run_sweep(bench: Bench, scenes: list[Scene], methods: list[Method], shadows:
         base = configure(scene, methods[0], shadows, bench.width, bench.height, **params)
         ref_scene = reference_scene(base, alpha=min(alphas), iterations=max(iterations))
         ref = bench.counted_frame(ref_scene)
-        refs[scene.name] = (ref, ref_scene)
-        references.append({"scene": scene.name, "shadows": shadows, "params": dataclasses.asdict(ref_scene.params),
+        refs[id(scene)] = (ref, ref_scene)
+        references.append({"scene": scene.name, "look": look_label(scene), "shadows": shadows,
+                           "params": dataclasses.asdict(ref_scene.params),
                            "de_per_pixel": de_per_pixel(ref.de_evaluations, bench.width, bench.height)})
         bench.progress.step(f"{scene.name} reference")
     # setting by setting, every scene for each: an interrupted sweep leaves whole settings
     for st in settings:
         m = by_label[st["method"]]
         for scene in scenes:
-            ref, ref_scene = refs[scene.name]
+            ref, ref_scene = refs[id(scene)]
             s = configure(scene, m, shadows, bench.width, bench.height,
                           **{**params, "alpha": st["alpha"], "steps": st["steps"], "iterations": st["iterations"]})
-            result, frame = bench.measure(s, build=m.build)     # the method's passes, DE, step rule, shadow rays
-            configs.append({"scene": scene.name, "shadows": shadows, **st, "passes": m.passes, "de": m.de,
-                            "relaxation": m.relaxation, "shadow_rays": m.shadow_rays,
+            result, frame = bench.measure(s, build=m.build)     # the method's passes, DE, shadow rays
+            configs.append({"scene": scene.name, "look": look_label(s), "shadows": shadows, **st,
+                            "passes": m.passes, "de": m.de, "shadow_rays": m.shadow_rays,
                             "params": dataclasses.asdict(s.params),
                             **result, "error_vs_reference": bench.compare(frame, s, ref, ref_scene)})
             bench.progress.step(f"{scene.name} {_setting_label(st)}: {fnum(result['ms']['median'])} ms")
@@ -79,7 +80,7 @@ def aggregate_sweep(configs: list[dict], settings: list[dict], error: str, cost:
     pixel) and error (mean over scenes), with `pareto` marking the non-dominated points. A setting
     not measured on every scene (an interrupted sweep) is no point: its cost and error are None."""
     key, lower_better = ERROR_METRICS[error]
-    n_scenes = len({c["scene"] for c in configs})
+    n_scenes = len({(c["scene"], c.get("look")) for c in configs})   # a scene in each look
     points = []
     for st in settings:
         rows = [c for c in configs if all(c[k] == st[k] for k in ("alpha", "steps", "iterations", "method"))]

@@ -9,11 +9,22 @@ import numpy as np
 
 from app.analysis.bench.markdown import fnum
 from app.analysis.bench.measure import Bench, de_per_pixel, speedup, speedup_on
-from app.analysis.bench.methods import Method, configure, method_variants, reference_scene
+from app.analysis.bench.methods import Method, configure, look_label, method_variants, reference_scene
 from app.analysis.bench.notes import SKIPS
 from app.gpu.pass_programs import marches_bundles
 from app.model import shading
 from app.model.params import ParameterError, Scene
+
+
+#: the build of the thesis' path (fragment passes, Listing 2.1's trigonometric DE, plain shadow
+#: rays): where a table runs it, every other row's speed-up and image are also given against it
+THESIS_PATH = ("fragment", "trig", "plain")
+
+
+def _scene_text(scene: Scene) -> str:
+    """The scene's name for the progress line, with its look where that is not the thesis'."""
+    look = look_label(scene)
+    return scene.name if look == "thesis" else f"{scene.name} ({look})"
 
 
 def run_table(bench: Bench, scenes: list[Scene], methods: list[Method], shadow_modes: list[bool],
@@ -26,18 +37,20 @@ def run_table(bench: Bench, scenes: list[Scene], methods: list[Method], shadow_m
             base = configure(scene, methods[0], shadows, bench.width, bench.height, **params)
             ref_scene = reference_scene(base)
             ref = bench.counted_frame(ref_scene)
-            references.append({"scene": scene.name, "shadows": shadows, "params": dataclasses.asdict(ref_scene.params),
+            references.append({"scene": scene.name, "look": look_label(scene), "shadows": shadows,
+                               "params": dataclasses.asdict(ref_scene.params),
                                "de_per_pixel": de_per_pixel(ref.de_evaluations, bench.width, bench.height),
                                "hit_pct": 100.0 * float(ref.hit.mean())})
-            bench.progress.step(f"{scene.name} shadows {'on' if shadows else 'off'} reference")
+            bench.progress.step(f"{_scene_text(scene)} shadows {'on' if shadows else 'off'} reference")
             classics = {}   # build -> classic's (frame, scene, row): speed-ups compare within a build
             rows = []
             for m in methods:
                 s = configure(scene, m, shadows, bench.width, bench.height, **params)
                 result, frame = bench.measure(s, build=m.build)
-                row = {"scene": scene.name, "shadows": shadows, "method": m.label, "passes": m.passes,
-                       "de": m.de, "relaxation": m.relaxation,
-                       "shadow_rays": shadow_rays_run(m.shadow_rays, result.get("precision", "float")), "ao": s.ao, "exhausted": s.exhausted,
+                row = {"scene": scene.name, "look": look_label(s), "shadows": shadows, "method": m.label,
+                       "passes": m.passes, "de": m.de,
+                       "shadow_rays": shadow_rays_run(m.shadow_rays, result.get("precision", "float")),
+                       "ao": s.ao, "exhausted": s.exhausted,
                        "refine_hits": s.refine_hits, "pixels": bench.width * bench.height,
                        "params": dataclasses.asdict(s.params),
                        **result,
@@ -45,9 +58,9 @@ def run_table(bench: Bench, scenes: list[Scene], methods: list[Method], shadow_m
                 if m.method == "classic":
                     classics[m.build] = (frame, s, row)
                 rows.append((row, frame, s, m))
-                bench.progress.step(f"{scene.name} shadows {'on' if shadows else 'off'} {m.label}: "
+                bench.progress.step(f"{_scene_text(scene)} shadows {'on' if shadows else 'off'} {m.label}: "
                                     f"{fnum(result['ms']['median'])} ms")
-            baseline = classics.get(("fragment", "trig", "none", "plain"))   # the thesis' path: what every change is against
+            baseline = classics.get(THESIS_PATH)
             for row, frame, s, m in rows:
                 if baseline is not None and row is not baseline[2]:
                     row["speedup_vs_thesis_path_pct"] = speedup(baseline[2], row)[0]
@@ -80,17 +93,19 @@ def shadow_rays_run(asked: str, precision: str) -> str:
     return "bundles" if asked == "plain" and marches_bundles(False, precision) else asked
 
 
-def measure_ceiling(ctx, scene: Scene, params: dict, des: list[str], precisions=("float",)) -> dict:
-    """DE evaluations and iterations per second of the probe (app/gpu/ceiling.py), per DE kind and
-    precision (`ceiling_key`), at the table's parameters; a DE kind that has no build in a precision
-    (a non-integer power in double) is left out."""
+def measure_ceiling(ctx, scene: Scene, params: dict, des: list[str], precisions=("float",), probe=None) -> dict:
+    """DE evaluations and iterations per second of the probe (app/gpu/ceiling.py de_throughput, or
+    `probe` with its signature), per DE kind and precision (`ceiling_key`), at the table's
+    parameters; a DE kind that has no build in a precision (the trig DE or a non-integer power in
+    double) is left out."""
     from app.gpu.ceiling import de_throughput
+    probe = probe or de_throughput
     s = dataclasses.replace(scene, params=dataclasses.replace(scene.params, **params))
     out = {}
     for precision in precisions:
         for d in des:
             try:
-                out[ceiling_key(d, precision)] = de_throughput(ctx, s, de_kind=d, precision=precision)
+                out[ceiling_key(d, precision)] = probe(ctx, s, de_kind=d, precision=precision)
             except ParameterError:
                 continue
     return out
@@ -127,7 +142,8 @@ def measure_skips(bench: Bench, scene: Scene, params: dict) -> list[dict]:
     for name, what, define in SKIPS:
         without, frame = bench.measure(s, define)
         rows.append({
-            "scene": scene.name, "skip": name, "what": what, "define_without": define, "method": m.label,
+            "scene": scene.name, "look": look_label(s), "skip": name, "what": what, "define_without": define,
+            "method": m.label,
             "shadows": True, "with_ms": with_skip["ms"], "without_ms": without["ms"],
             "ms_source": with_skip["ms_source"] if with_skip["ms_source"] == without["ms_source"] else "mixed",
             "with_passes_ms": with_skip["passes_ms"], "without_passes_ms": without["passes_ms"],
@@ -143,7 +159,7 @@ def measure_skips(bench: Bench, scene: Scene, params: dict) -> list[dict]:
             "max_colour_difference": float(np.max(np.abs(frame.color - with_frame.color))),
             "pixels_differing_pct": 100.0 * float(np.mean(np.any(frame.color != with_frame.color, axis=-1))),
         })
-        bench.progress.step(f"{scene.name} skip {name}: {fnum(with_skip['ms']['median'])} ms with, "
+        bench.progress.step(f"{_scene_text(scene)} skip {name}: {fnum(with_skip['ms']['median'])} ms with, "
                             f"{fnum(without['ms']['median'])} ms without")
     return rows
 

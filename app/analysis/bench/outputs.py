@@ -1,0 +1,217 @@
+"""The commands that write files, timed as a user runs them: `mandelbulb animate` of a flight to PNG
+frames and to a video, `mandelbulb render` of a still or a poster.
+
+animate runs in this process (its time is the command's from its call to its return: the GL
+context, the compiles, every frame rendered, read back and written, and for a video the encoding;
+not Python's start); a refusal of its (an error) is recorded in its row. render runs as a child process, so that its peak resident memory is its own
+(os.wait4's ru_maxrss), and its time is the child's wall time, Python's start included. The files
+go to a temporary folder that is removed afterwards. A stop (a cap, Ctrl-C) ends the command with
+SIGTERM, which both commands handle by keeping nothing partial, and records what it had done.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import os
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import app
+from app.analysis.bench.markdown import fnum
+from app.errors import UserError
+from app.model.params import ParameterError
+from app.progress import Steps
+
+#: the package's checkout: `python -m app` run here is this package, and bench/flight.json is here
+SOURCE_ROOT = Path(app.__file__).resolve().parent.parent
+
+#: the flight that animate renders: the README's example path (3 s from the front view inwards)
+FLIGHT_PATH = SOURCE_ROOT / "bench" / "flight.json"
+
+#: the video container animate writes in the measurement
+VIDEO_SUFFIX = ".mp4"
+
+
+def flight_duration(path: Path = FLIGHT_PATH) -> float:
+    """Seconds from the path's first keyframe to its last (its keyframes' own times)."""
+    from app.output.path import load_path
+
+    keys = load_path(path).keyframes
+    return keys[-1].time - keys[0].time
+
+
+def measure_animate(ctx, m, out: dict) -> None:
+    """Measurement `m` (app/analysis/bench/suites.py): FLIGHT_PATH at m.size with about m.frames
+    frames (--fps m.frames / its duration, keyframe timing), once to PNG frames and once to a video
+    (where PyAV is installed); per output the frames written, the command's seconds and frames per
+    second. Fills `out["rows"]` as it goes."""
+    if not FLIGHT_PATH.exists():
+        out.update(rows=[], missing=f"{FLIGHT_PATH} (the flight path of a source checkout)")
+        return
+    fps = m.frames / flight_duration()
+    width, height = m.size
+    rows = []
+    out.update(path=str(FLIGHT_PATH.relative_to(SOURCE_ROOT)), width=width, height=height, fps=fps, rows=rows)
+    outputs = ["png"]
+    try:
+        import av  # noqa: F401
+        outputs.append("video")
+    except ImportError:
+        out["video_skipped"] = "PyAV is not installed (pip install -e '.[video]')"
+    progress = Steps(len(outputs), m.name)
+    try:
+        with tempfile.TemporaryDirectory(prefix="mandelbulb-bench-") as tmp:
+            for output in outputs:
+                target = Path(tmp) / ("frames" if output == "png" else f"flight{VIDEO_SUFFIX}")
+                frames_dir = target if output == "png" else target.with_name(target.name + ".frames")
+                argv = ["animate", str(FLIGHT_PATH), "--out", str(target), "--fps", repr(fps), "--keyframe-timing",
+                        "--width", str(width), "--height", str(height)]
+                shown = [a if a != str(target) else target.name for a in argv]
+                row = {"output": output, "command": "mandelbulb " + " ".join(shown).replace(str(FLIGHT_PATH), out["path"])}
+                rows.append(row)
+                started = time.perf_counter()
+                try:
+                    with contextlib.redirect_stdout(io.StringIO()) as said:
+                        row["rc"] = animate(argv[1:])
+                except (UserError, ParameterError) as e:
+                    row.update(rc=2, error=str(e))
+                finally:
+                    row["seconds"] = time.perf_counter() - started
+                    row["frames"] = (len(list(frames_dir.glob("frame-*.png"))) if output == "png" else
+                                     _video_frames(target) if target.exists() else 0)
+                    row["fps"] = row["frames"] / row["seconds"] if row["seconds"] > 0 else None
+                row["report"] = (said.getvalue().strip().splitlines() or [None])[-1]
+                progress.step(f"{output}: {row['frames']} frames, {fnum(row['fps'], '.1f')} fps")
+    finally:
+        progress.close()
+
+
+def animate(argv: list[str]) -> int:
+    """`mandelbulb animate ARGV` as its command runs it (its own flags and run; a stop propagates)."""
+    from app.output import animate as command
+
+    parser = argparse.ArgumentParser(prog="mandelbulb animate")
+    command.add_arguments(parser)
+    return command.run(parser.parse_args(argv))
+
+
+def _video_frames(path: Path) -> int:
+    """Frames of a finished video (0 for one that cannot be read)."""
+    import av
+
+    try:
+        with av.open(str(path)) as container:
+            return sum(1 for _ in container.decode(video=0))
+    except (OSError, av.error.FFmpegError):
+        return 0
+
+
+def animate_markdown(out: dict) -> str:
+    lines = [f"`mandelbulb animate {out.get('path')}` at {out.get('width')} x {out.get('height')}, "
+             f"{fnum(out.get('fps'), '.2f')} fps of flight (the command's time: context, compiles, render, "
+             f"read-back, writing{', encoding' if any(r['output'] == 'video' for r in out.get('rows', [])) else ''})",
+             "", "| output | frames | seconds | frames per second |", "|---|---|---|---|"]
+    lines += [f"| {r['output']} | {r['frames']} | {fnum(r['seconds'], '.2f')} | {fnum(r['fps'], '.1f')} |"
+              for r in out.get("rows", [])]
+    if out.get("video_skipped"):
+        lines += ["", f"No video: {out['video_skipped']}."]
+    if out.get("missing"):
+        lines += ["", f"Not measured: no {out['missing']}."]
+    return "\n".join(lines)
+
+
+def measure_render(ctx, m, out: dict) -> None:
+    """Measurement `m`: `mandelbulb render` of each of its scenes at m.size with m.samples samples
+    (in each of m.looks, else render's default look) as a child process; per render its wall
+    seconds, peak resident memory and report line. Fills `out["rows"]` as it goes."""
+    width, height = m.size
+    looks = list(m.looks) or [None]
+    rows = []
+    out.update(width=width, height=height, samples=m.samples, rows=rows)
+    progress = Steps(len(m.scenes) * len(looks), m.name)
+    try:
+        with tempfile.TemporaryDirectory(prefix="mandelbulb-bench-") as tmp:
+            for name in m.scenes:
+                for look in looks:
+                    argv = ["render", "--scene", name, "--width", str(width), "--height", str(height),
+                            "--samples", str(m.samples), *(["--look", look] if look else [])]
+                    row = {"scene": name, "look": look or "default", "command": "mandelbulb " + " ".join(argv)}
+                    rows.append(row)
+                    row.update(run_child([sys.executable, "-m", "app", *argv, "--out", str(Path(tmp) / "image.png")]))
+                    for f in Path(tmp).iterdir():
+                        f.unlink()
+                    if row["stopped"]:
+                        raise KeyboardInterrupt
+                    progress.step(f"{name}: {fnum(row['seconds'], '.2f')} s, {fnum(row['max_rss_mib'], '.0f')} MiB")
+    finally:
+        progress.close()
+
+
+#: seconds a stopped child has to finish its SIGTERM handling before it is killed
+CHILD_GRACE_S = 10.0
+
+
+def run_child(argv: list[str]) -> dict:
+    """Run argv in SOURCE_ROOT; its wall seconds, exit code, peak resident memory (MiB), the last
+    line of its stdout and stderr, and whether a stop (cap, Ctrl-C: a KeyboardInterrupt here) ended
+    it early (SIGTERM, then SIGKILL after CHILD_GRACE_S)."""
+    with tempfile.TemporaryFile("w+") as stdout, tempfile.TemporaryFile("w+") as stderr:
+        started = time.perf_counter()
+        proc = subprocess.Popen(argv, cwd=SOURCE_ROOT, stdout=stdout, stderr=stderr)
+        stopped = False
+        try:
+            _, status, usage = os.wait4(proc.pid, 0)
+        except KeyboardInterrupt:
+            stopped = True
+            proc.send_signal(signal.SIGTERM)
+            status, usage = _reap(proc)
+        proc.returncode = os.waitstatus_to_exitcode(status)    # reaped here, not by Popen
+        seconds = time.perf_counter() - started
+        stdout.seek(0)
+        stderr.seek(0)
+        said, errors = stdout.read().strip().splitlines(), stderr.read().strip().splitlines()
+    report = next((line for line in reversed(said) if line.startswith(("wrote", "replaced"))), None)
+    return {"rc": proc.returncode, "seconds": seconds, "max_rss_mib": usage.ru_maxrss / 1024.0,
+            "report": report, "render_seconds": _reported_seconds(report), "stopped": stopped,
+            "error": errors[-1] if proc.returncode not in (0, None) and errors and not stopped else None}
+
+
+def _reap(proc) -> tuple[int, object]:
+    deadline = time.monotonic() + CHILD_GRACE_S
+    while time.monotonic() < deadline:
+        pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
+        if pid:
+            return status, usage
+        time.sleep(0.05)
+    proc.kill()
+    _, status, usage = os.wait4(proc.pid, 0)
+    return status, usage
+
+
+_SECONDS = re.compile(r", ([0-9.]+) s on ")
+
+
+def _reported_seconds(report: str | None) -> float | None:
+    """The seconds a render's report line gives for its own work (from its context on, without
+    Python's start), or None."""
+    match = _SECONDS.search(report or "")
+    return float(match.group(1)) if match else None
+
+
+def render_markdown(out: dict) -> str:
+    lines = [f"`mandelbulb render` at {out.get('width')} x {out.get('height')} with {out.get('samples')} samples "
+             f"(a child process: its wall time, Python's start included, and its peak resident memory)", "",
+             "| scene | look | seconds | render's own seconds | peak memory MiB | exit |", "|---|---|---|---|---|---|"]
+    lines += [f"| {r['scene']} | {r['look']} | {fnum(r.get('seconds'), '.2f')} | {fnum(r.get('render_seconds'), '.2f', '-')} | "
+              f"{fnum(r.get('max_rss_mib'), '.0f')} | {'stopped' if r.get('stopped') else r.get('rc')} |"
+              for r in out.get("rows", [])]
+    return "\n".join(lines)
+
+
