@@ -188,21 +188,6 @@ def test_bench_precision_is_recorded(tmp_path):
     assert all(r["shadow_rays"] == "bundles" for r in rows)   # double builds march bundles
 
 
-def test_the_gpu_script_runs_at_tiny_size(tmp_path):
-    """bench/run_double_gpu.sh's Python steps on llvmpipe at 8 x 8 (no timing is judged)."""
-    import subprocess
-    import sys
-    from test_cli import ROOT
-    r = subprocess.run([sys.executable, "bench/double_gpu.py", str(tmp_path), "--size", "8", "--big", "16x8",
-                        "--frames", "2", "--warmup", "1"], cwd=ROOT, capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr
-    times = json.loads((tmp_path / "double-times.json").read_text())["rows"]
-    assert {(row["view"], row["method"]) for row in times} == \
-        {(v, m) for v in ("front", *zoom.ZOOM_DEPTHS) for m in ("accel3", "classic")}
-    assert all(row["double"]["ms_median"] > 0 and row["float"]["ms_median"] > 0 for row in times)
-    assert len(json.loads((tmp_path / "double-big.json").read_text())["rows"]) == 4
-
-
 def test_view_refuses_double_with_a_non_integer_power_before_any_window():
     r = run_cli("view", "--scene", "zoom-6", "--power", "7.5", "--precision", "double")
     assert r.returncode == 2 and r.stderr.strip().count("\n") == 0

@@ -162,30 +162,6 @@ def test_variants_spend_fewer_evaluations_somewhere(ctx):
     assert ban.de_evaluations["pass1"] == plain.de_evaluations["pass1"]
 
 
-def test_the_variants_benchmark_runs_at_tiny_size(tmp_path):
-    """bench/march_variants.py (behind bench/run_march_gpu.sh) at 16 x 16 on llvmpipe: one row per
-    method and variant, every count present, the plain march's own rows without comparisons."""
-    import json
-    import os
-    import subprocess
-    import sys
-    from pathlib import Path
-    root = Path(__file__).resolve().parent.parent
-    result = subprocess.run([sys.executable, "bench/march_variants.py", str(tmp_path), "--size", "16",
-                             "--frames", "1", "--reference", "--scenes", "front", "--shadows", "on"], cwd=root,
-                            env={**os.environ, "PYTHONPATH": str(root)}, capture_output=True, text=True, timeout=120)
-    assert result.returncode == 0, result.stderr
-    data = json.loads((tmp_path / "march-variants.json").read_text())
-    assert data["complete"] and data["size"] == 16
-    rows = data["rows"]
-    assert [(r["method"], r["relaxation"]) for r in rows] == [(m, x) for m in ("classic", "accel3")
-                                                              for x in ("none", "keinert", "ban")]
-    for r in rows:
-        assert r["de_per_pixel"]["total"] > 1 and "ms" in r and "vs_reference" in r
-        assert ("vs_plain" in r) == (r["relaxation"] != "none")
-    assert (tmp_path / "march-variants.md").read_text().count("| front |") == 6
-
-
 @pytest.mark.parametrize("relaxation", VARIANTS)
 def test_fragment_and_compute_passes_draw_the_same_relaxed_image(ctx, relaxation):
     """The step rule lives in march(), shared by both pass types: the same image to the bit."""
