@@ -238,7 +238,8 @@ def test_an_existing_out_or_pack_is_refused_before_measuring(tmp_path, capsys):
     (tmp_path / "taken.tgz").write_text("")
     assert main(["bench", "--suite", "counts", "--out", str(tmp_path / "taken")]) == 2
     assert "exists" in capsys.readouterr().err
-    assert main(["bench", "--suite", "counts", "--out", str(tmp_path / "new"), "--pack", str(tmp_path / "taken.tgz")]) == 2
+    assert main(["bench", "--suite", "counts", "--out", str(tmp_path / "new"),
+                 "--pack", str(tmp_path / "taken.tgz")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "exists" in err and not (tmp_path / "new").exists()
 

@@ -50,12 +50,14 @@ def folder(tmp_path):
     table = []
     for s, (c_ms, a_ms, c_de, a_de) in {"front": (1.0, 0.5, 20.0, 6.0), "cave": (2.0, 1.0, 50.0, 30.0)}.items():
         for shadows in (False, True):
-            table += [table_row(s, "classic", c_ms, c_de, look="thesis", shadows=shadows, speedup_vs_classic_gpu_pct=0.0),
+            table += [table_row(s, "classic", c_ms, c_de, look="thesis", shadows=shadows,
+                                speedup_vs_classic_gpu_pct=0.0),
                       table_row(s, "accel3", a_ms, a_de, look="thesis", shadows=shadows,
                                 speedup_vs_classic_gpu_pct=100.0 * (c_ms / a_ms - 1.0))]
     write(tmp_path, "table-960", {"configurations": table})
+    flips = dict(zip(SCENES, (0.004, 0.02, 0.009, 0.001)))
     write(tmp_path, "defaults-960", {"configurations": [
-        table_row(s, "accel3", 1.0, 5.0, error_vs_classic={"flip": f}) for s, f in zip(SCENES, (0.004, 0.02, 0.009, 0.001))]})
+        table_row(s, "accel3", 1.0, 5.0, error_vs_classic={"flip": f}) for s, f in flips.items()]})
     (tmp_path / "manifest.json").write_text(json.dumps({"suite": "gpu", "gpu": "Test GPU", "commit": "abc123"}))
     return tmp_path
 

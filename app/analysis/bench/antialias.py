@@ -48,10 +48,11 @@ def measure_antialias(ctx, m, out: dict) -> None:
 
 
 def antialias_markdown(out: dict) -> str:
+    columns = " | ".join(f"FLIP, {n} sample{'s' if n > 1 else ''}" for n in COUNTS)
     lines = [f"Mean FLIP against {out.get('reference_samples')} samples, {out.get('width')} x {out.get('height')}, "
-             f"{out.get('device')}", "", "| filter | scene | " + " | ".join(f"FLIP, {n} sample{'s' if n > 1 else ''}" for n in COUNTS) + " |",
-             "|---|---|" + "---|" * len(COUNTS)]
+             f"{out.get('device')}", "", f"| filter | scene | {columns} |", "|---|---|" + "---|" * len(COUNTS)]
     for row in out.get("rows", []):
         e = row["flip"]
-        lines.append(f"| {row['filter']} | {row['scene']} | " + " | ".join(fnum(e.get(n), ".4f") for n in COUNTS) + " |")
+        cells = " | ".join(fnum(e.get(n), ".4f") for n in COUNTS)
+        lines.append(f"| {row['filter']} | {row['scene']} | {cells} |")
     return "\n".join(lines)

@@ -84,6 +84,7 @@ def counts_markdown(out: dict) -> str:
         lines.append(f"| {r['scene']} | {r['look']} | {'on' if r['shadows'] else 'off'} | {r['method']} | "
                      f"{r['shadow_rays']} | {de['total']:.2f} | "
                      + " | ".join(fnum(de.get(p), ".2f", "-") for p in passes)
-                     + f" | {r['iterations_per_pixel']['total']:.1f} | {fnum(r.get('shadow_de_per_pixel'), '.2f', '-')} "
-                       f"| {fnum(r.get('shadow_de_vs_plain'), '.2f', '-')} |")
+                     + f" | {r['iterations_per_pixel']['total']:.1f} | "
+                     + f"{fnum(r.get('shadow_de_per_pixel'), '.2f', '-')} | "
+                       f"{fnum(r.get('shadow_de_vs_plain'), '.2f', '-')} |")
     return "\n".join(lines)

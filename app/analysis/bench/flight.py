@@ -135,8 +135,8 @@ def measure_flight(ctx, m, out: dict, target_ms: float | None = None) -> None:
 def flight_markdown(out: dict) -> str:
     lines = [f"{out.get('device')}, {out.get('width')} x {out.get('height')}, target {out.get('target_ms', 0):g} ms; "
              f"the first {SETTLE_FRAMES} frames of each flight (the scale settling) are left out of the summary", "",
-             f"| scene | frames | frame ms median / p95 / max (render + upscale to glFinish) | over target "
-             f"| reported GPU ms median | upscale ms | scale min / median / max | refined at full size: wall ms |",
+             "| scene | frames | frame ms median / p95 / max (render + upscale to glFinish) | over target "
+             "| reported GPU ms median | upscale ms | scale min / median / max | refined at full size: wall ms |",
              "|---|---|---|---|---|---|---|---|"]
     for name, entry in out.get("scenes", {}).items():
         s, refined = entry["summary"], entry.get("refined") or {}

@@ -73,7 +73,8 @@ def measure(renderer: Renderer, scene, latency: dict | None = None) -> dict:
         out[name] = {"de_per_pixel": total / pixels,
                      "lockstep_per_pixel": (lockstep(evaluations, *grid) if grid else total) / pixels}
         if latency is not None:
-            chain = latency["per_evaluation_s"] * evaluations + latency["per_iteration_s"] * iterations.astype(np.float64)
+            chain = (latency["per_evaluation_s"] * evaluations
+                     + latency["per_iteration_s"] * iterations.astype(np.float64))
             out[name]["floor_ms"] = 1e3 * float(chain.max())
     out["total"] = {k: sum(v[k] for v in out.values()) for k in ("de_per_pixel", "lockstep_per_pixel")}
     return out

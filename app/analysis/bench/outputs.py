@@ -3,8 +3,9 @@ frames and to a video, `mandelbulb render` of a still or a poster.
 
 animate runs in this process (its time is the command's from its call to its return: the GL
 context, the compiles, every frame rendered, read back and written, and for a video the encoding;
-not Python's start); a refusal of its (an error) is recorded in its row. render runs as a child process, so that its peak resident memory is its own
-(os.wait4's ru_maxrss), and its time is the child's wall time, Python's start included. The files
+not Python's start); its refusal (an error) is recorded in its row. render runs as a child
+process, so that its peak resident memory is its own (os.wait4's ru_maxrss), and its time is the
+child's wall time, Python's start included. The files
 go to a temporary folder that is removed afterwards. A stop (a cap, Ctrl-C) ends the command with
 SIGTERM, which both commands handle by keeping nothing partial, and records what it had done.
 """
@@ -74,7 +75,8 @@ def measure_animate(ctx, m, out: dict) -> None:
                 argv = ["animate", str(FLIGHT_PATH), "--out", str(target), "--fps", repr(fps), "--keyframe-timing",
                         "--width", str(width), "--height", str(height)]
                 shown = [a if a != str(target) else target.name for a in argv]
-                row = {"output": output, "command": "mandelbulb " + " ".join(shown).replace(str(FLIGHT_PATH), out["path"])}
+                row = {"output": output,
+                       "command": "mandelbulb " + " ".join(shown).replace(str(FLIGHT_PATH), out["path"])}
                 rows.append(row)
                 started = time.perf_counter()
                 try:
@@ -209,7 +211,8 @@ def render_markdown(out: dict) -> str:
     lines = [f"`mandelbulb render` at {out.get('width')} x {out.get('height')} with {out.get('samples')} samples "
              f"(a child process: its wall time, Python's start included, and its peak resident memory)", "",
              "| scene | look | seconds | render's own seconds | peak memory MiB | exit |", "|---|---|---|---|---|---|"]
-    lines += [f"| {r['scene']} | {r['look']} | {fnum(r.get('seconds'), '.2f')} | {fnum(r.get('render_seconds'), '.2f', '-')} | "
+    lines += [f"| {r['scene']} | {r['look']} | {fnum(r.get('seconds'), '.2f')} | "
+              f"{fnum(r.get('render_seconds'), '.2f', '-')} | "
               f"{fnum(r.get('max_rss_mib'), '.0f')} | {'stopped' if r.get('stopped') else r.get('rc')} |"
               for r in out.get("rows", [])]
     return "\n".join(lines)

@@ -12,7 +12,6 @@ import argparse
 import datetime
 import shlex
 import shutil
-import sys
 from pathlib import Path
 
 from app.analysis.bench import results_folder, targets
