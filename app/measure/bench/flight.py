@@ -4,40 +4,29 @@ The same flight logic as `mandelbulb view` (app/view/flight.py: `Flight.render_m
 controller, `Upscaler` to the window's size) drives a scripted flight: from each scene's camera, W
 held (Eq. 5.3, the viewer's clamped step and CPU DE) while the view turns 12 degrees per second,
 frames at simulated 60 Hz so that every run flies the same path. The window is an offscreen RGBA8
-framebuffer of --width x --height. After the flight the view stops and is refined at full size once.
+framebuffer of the measurement's size. After the flight the view stops and is refined at full size
+once.
 
 Per frame: the scale and size drawn; the frame time, the wall ms from the frame's start to glFinish
 after render + upscale (what a window waits for, and right whether or not the renderer reads its
 timer queries without waiting); the GPU ms of each pass as the renderer reports them (from a timer
 ring these may be an earlier frame's) and the controller's input made of them (None before any);
-the GPU ms of the upscale (a timer query of its own). A summary per scene goes to stdout
-(markdown), everything to --out (JSON, written again after each scene; a SIGTERM, e.g. from
-`timeout`, writes what was measured, marked "complete": false).
-
-Usage: PYTHONPATH=. python3 bench/flight.py --out flight.json [--width 3840 --height 2160
-       --target-ms 16 --frames 600 --scenes front,cave --gpu 0]
+the GPU ms of the upscale (a timer query of its own). Per scene a summary of the frames after the
+first SETTLE_FRAMES (the scale settling).
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
-import json
 import math
-import signal
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-from app.model.de import de as cpu_de
-from app.view.flight import Flight, Upscaler
-from app.gpu.context import describe, headless_context
-from app.view.navigation import Navigator
+from app.measure.bench.markdown import fnum
+from app.reference.de import de as cpu_de
 from app.model.params import load_scene
-from app.output.atomic import write_text
-from app.gpu.renderer import Renderer
+from app.progress import Steps
 
 FRAME_S = 1.0 / 60.0                 # simulated frame time of Eq. 5.3: the same path on every GPU
 TURN_RATE = math.radians(12.0)       # yaw while flying, radians per second
@@ -51,13 +40,17 @@ def percentile(values, q):
 def fly(ctx, window, upscaler, scene, target_ms, frames, rows):
     """Fly `frames` frames of `scene` into the framebuffer `window`, appending one dict per frame to
     `rows` (kept when interrupted); returns the refinement's timings."""
+    from app.gpu.renderer import Renderer
+    from app.view.flight import Flight
+    from app.view.navigation import Navigator
+
     width, height = window.size
     full = Renderer(ctx, width, height)
     flight = Flight(ctx, target_ms=target_ms)
     query = ctx.query(time=True)
     nav = Navigator.from_camera(scene.camera)
     p = scene.params
-    de = lambda point: float(cpu_de(np.asarray(point, np.float64), p.power, p.iterations, p.bailout))
+    de = lambda point: float(cpu_de(np.asarray(point, np.float64), p.power, p.iterations, p.bailout))  # noqa: E731
     try:
         for i in range(frames):
             nav.turn(TURN_RATE * FRAME_S, 0.0)
@@ -105,58 +98,50 @@ def summary(rows, target_ms):
             "scale_max": max((r["scale"] for r in flying), default=math.nan)}
 
 
-def write_json(path: Path, data) -> None:
-    write_text(path, json.dumps(data, indent=1))
+def measure_flight(ctx, m, out: dict, target_ms: float | None = None) -> None:
+    """Measurement `m` (app/measure/bench/suites.py): m.frames frames of each of its scenes at its
+    size, with the viewer's frame-time target unless `target_ms` says. Fills `out["scenes"]` as it
+    goes; a scene cut short gets the summary of the frames it has."""
+    from app.gpu.context import describe
+    from app.view.flight import DEFAULT_TARGET_MS, Upscaler
 
-
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", required=True, type=Path)
-    parser.add_argument("--width", type=int, default=3840)
-    parser.add_argument("--height", type=int, default=2160)
-    parser.add_argument("--target-ms", type=float, default=16.0)
-    parser.add_argument("--frames", type=int, default=600)
-    parser.add_argument("--scenes", default="front,cave")
-    parser.add_argument("--gpu", type=int, default=0)
-    args = parser.parse_args(argv)
-    if args.frames < 1:
-        parser.error("--frames must be at least 1")
-    if args.out.exists():
-        print(f"flight: {args.out} exists; not overwritten", file=sys.stderr)
-        return 2
-    signal.signal(signal.SIGTERM, lambda *_: (_ for _ in ()).throw(KeyboardInterrupt()))
-    ctx = headless_context(args.gpu)
-    window = ctx.framebuffer([ctx.texture((args.width, args.height), 4)])   # a window's back buffer: RGBA8
+    target_ms = DEFAULT_TARGET_MS if target_ms is None else target_ms
+    width, height = m.size
+    previous = ctx.fbo or ctx.detect_framebuffer(0)
+    window = ctx.framebuffer([ctx.texture((width, height), 4)])   # a window's back buffer: RGBA8
     upscaler = Upscaler(ctx)
-    result = {"gpu": describe(ctx), "width": args.width, "height": args.height, "target_ms": args.target_ms,
-              "frame_s": FRAME_S, "turn_deg_per_s": math.degrees(TURN_RATE), "complete": False, "scenes": {}}
-    print(f"| scene | frames | frame ms median / p95 / max (render + upscale to glFinish) | over "
-          f"{args.target_ms:g} ms | reported GPU ms median | upscale ms | scale min / median / max | "
-          f"refined at full size: wall ms |")
-    print("|---|---|---|---|---|---|---|---|")
+    out.setdefault("device", describe(ctx))
+    out.update(width=width, height=height, target_ms=target_ms, frame_s=FRAME_S,
+               turn_deg_per_s=math.degrees(TURN_RATE), scenes={})
+    progress = Steps(len(m.scenes), m.name)
     try:
-        for name in args.scenes.split(","):
-            print(f"flying {name} ...", file=sys.stderr, flush=True)
+        for name in m.scenes:
             rows = []
-            result["scenes"][name] = {"frames": rows}
-            refined = fly(ctx, window, upscaler, load_scene(name), args.target_ms, args.frames, rows)
-            s = summary(rows, args.target_ms)
-            result["scenes"][name].update(summary=s, refined=refined)
-            write_json(args.out, result)
-            print(f"| {name} | {s['frames']} | {s['frame_ms_median']:.2f} / {s['frame_ms_p95']:.2f} / "
-                  f"{s['frame_ms_max']:.2f} | {100 * s['over_target_fraction']:.1f} % | "
-                  f"{s['reported_gpu_ms_median']:.2f} | {s['upscale_ms_median']:.3f} | {s['scale_min']:.3f} / "
-                  f"{s['scale_median']:.3f} / {s['scale_max']:.3f} | {refined['wall_ms']:.1f} |", flush=True)
-        result["complete"] = True
-    except KeyboardInterrupt:
-        print("flight: interrupted; writing what was measured", file=sys.stderr)
-        for entry in result["scenes"].values():
-            entry.setdefault("summary", summary(entry["frames"], args.target_ms))
-    write_json(args.out, result)
-    print(f"\n{result['gpu']}, {args.width} x {args.height}, target {args.target_ms:g} ms; the first "
-          f"{SETTLE_FRAMES} frames of each flight (the scale settling) are left out of the summary")
-    return 0 if result["complete"] else 130
+            entry = out["scenes"][name] = {"frames": rows}
+            try:
+                entry["refined"] = fly(ctx, window, upscaler, load_scene(name), target_ms, m.frames, rows)
+            finally:
+                entry["summary"] = summary(rows, target_ms)
+            progress.step(f"{name}: {fnum(entry['summary']['frame_ms_median'], '.2f')} ms median")
+    finally:
+        previous.use()                 # the caller's framebuffer bound again, before ours goes
+        upscaler.release()
+        for t in window.color_attachments:
+            t.release()
+        window.release()
+        progress.close()
 
 
-if __name__ == "__main__":
-    sys.exit(main())
+def flight_markdown(out: dict) -> str:
+    lines = [f"{out.get('device')}, {out.get('width')} x {out.get('height')}, target {out.get('target_ms', 0):g} ms; "
+             f"the first {SETTLE_FRAMES} frames of each flight (the scale settling) are left out of the summary", "",
+             "| scene | frames | frame ms median / p95 / max (render + upscale to glFinish) | over target "
+             "| reported GPU ms median | upscale ms | scale min / median / max | refined at full size: wall ms |",
+             "|---|---|---|---|---|---|---|---|"]
+    for name, entry in out.get("scenes", {}).items():
+        s, refined = entry["summary"], entry.get("refined") or {}
+        lines.append(f"| {name} | {s['frames']} | {s['frame_ms_median']:.2f} / {s['frame_ms_p95']:.2f} / "
+                     f"{s['frame_ms_max']:.2f} | {100 * s['over_target_fraction']:.1f} % | "
+                     f"{s['reported_gpu_ms_median']:.2f} | {s['upscale_ms_median']:.3f} | {s['scale_min']:.3f} / "
+                     f"{s['scale_median']:.3f} / {s['scale_max']:.3f} | {fnum(refined.get('wall_ms'), '.1f', '-')} |")
+    return "\n".join(lines)
