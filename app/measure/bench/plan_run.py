@@ -24,7 +24,7 @@ def measure_plan(args, pl: Plan, ctx, *, command: list[str] | None = None, echo:
     (report.finish, with `extra` keys in the JSON); returns None when every step ran, else what
     stopped it (stops.INTERRUPTED or stops.TIME_CAP: what was measured is written all the same,
     marked incomplete). `probe`: the ceiling's probe (table.measure_ceiling), e.g. a smaller one."""
-    from app.reference.precision import measure_depth_noise
+    from app.measure.depth_noise import measure_depth_noise
 
     progress = Steps(pl.steps)
     bench = Bench(ctx, pl.width, pl.height, frames=pl.frames, warmup=args.warmup, flip_kinds=flip_kinds(args),
