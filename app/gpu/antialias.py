@@ -21,6 +21,7 @@ shaders/resolve.comp. One sample is the pixel centre, the image the renderer alw
 
 from __future__ import annotations
 
+import contextlib
 import math
 
 import moderngl
@@ -72,6 +73,12 @@ def sample_offsets(n: int, filter_name: str = "blackman-harris", seed: int = PAT
     return np.stack([_inverse_cdf(filter_name, u[order]), _inverse_cdf(filter_name, v[order])], axis=1)
 
 
+def texture_image(texture: moderngl.Texture, width: int, height: int) -> np.ndarray:
+    """An RGBA32F texture as (H, W, 4) float32, row 0 at the top."""
+    a = np.frombuffer(texture.read(), dtype="f4").reshape(height, width, 4)
+    return np.ascontiguousarray(a[::-1])
+
+
 class Accumulator:
     """The running sum of samples of one size on the GPU, and its resolved image (`color_texture`,
     laid out as the renderer's: framebuffer rows bottom-up)."""
@@ -118,37 +125,52 @@ class Accumulator:
 
     def read(self) -> np.ndarray:
         """The resolved image, (H, W, 4) float32, row 0 at the top."""
-        a = np.frombuffer(self.color_texture.read(), dtype="f4").reshape(self.height, self.width, 4)
-        return np.ascontiguousarray(a[::-1])
+        return texture_image(self.color_texture, self.width, self.height)
 
     def release(self) -> None:
         for t in (self.sum_texture, self.color_texture):
             t.release()
 
 
-def render_image(renderer, scene, origin=None, progress=None):
-    """The scene's image as a Frame, with its look's samples: one render for 1 sample, else N
-    jittered renders averaged (colour), with depth and steps of the sample nearest the pixel centre.
-    progress(fraction) after each sample (or each tile of a single render)."""
+@contextlib.contextmanager
+def drawn(renderer, scene, origin=None, progress=None, at_nearest=None):
+    """Draw the scene's image with its look's samples on the GPU; yields the texture that holds its
+    colour (the renderer's colour texture for 1 sample, else the samples' resolved mean; rows
+    bottom-up), valid inside the block. at_nearest() is called while the renderer's march texture
+    holds the sample nearest the pixel centre, whose depth and steps the image keeps. progress(fraction)
+    after each sample (or each tile of a single render). The block reads the image back: synchronously
+    (render_image) or into a ring of buffers (app/gpu/readback.py)."""
     look = look_of(scene)
     if look.samples == 1:
         renderer.render(scene, progress=progress, origin=origin)
-        return renderer.read()
+        if at_nearest is not None:
+            at_nearest()
+        yield renderer.color_texture
+        return
     offsets = sample_offsets(look.samples, look.filter)
     nearest = int(np.argmin(np.hypot(offsets[:, 0], offsets[:, 1])))
     acc = Accumulator(renderer, renderer.width, renderer.height, look.srgb)
     try:
-        frame = None
         for k, (dx, dy) in enumerate(offsets):
             renderer.render(scene, origin=origin, jitter=(float(dx), float(dy)))
             acc.add(renderer.color_texture)
-            if k == nearest:
-                frame = renderer.read()
+            if k == nearest and at_nearest is not None:
+                at_nearest()
             if progress is not None:
                 renderer.ctx.finish()
                 progress((k + 1) / len(offsets))
-        acc.resolve()
-        frame.color = acc.read()
-        return frame
+        yield acc.resolve()
     finally:
         acc.release()
+
+
+def render_image(renderer, scene, origin=None, progress=None):
+    """The scene's image as a Frame, with its look's samples: one render for 1 sample, else N
+    jittered renders averaged (colour), with depth and steps of the sample nearest the pixel centre.
+    progress(fraction) after each sample (or each tile of a single render)."""
+    nearest = []
+    with drawn(renderer, scene, origin, progress, at_nearest=lambda: nearest.append(renderer.read())) as colour:
+        frame = nearest[0]
+        if colour is not renderer.color_texture:
+            frame.color = texture_image(colour, renderer.width, renderer.height)
+    return frame
