@@ -1,5 +1,6 @@
 """Frames written by threads: every submitted frame lands on disk complete and is reported once, in
-submission order; a cancelled close leaves only complete frames and no temporary file."""
+submission order; a cancelled close leaves only complete frames and no temporary file; PNG frames from
+8-bit pixels and from a Frame are the same file, compressed at the fast level; EXR frames hold the Frame."""
 
 import threading
 import time
@@ -30,20 +31,19 @@ def test_every_frame_is_written_and_reported_in_order(tmp_path):
         buf = oiio.ImageBuf(str(tmp_path / f"f{i:02d}.png"))
         assert buf.spec().getattribute("mandelbulb:index") == str(i)
         assert abs(float(buf.get_pixels()[0, 0, 0]) - int(i / 20 * 255 + 0.5) / 255) < 1e-6
-    assert not list(tmp_path.glob(".mandelbulb-*"))
+    assert not list(tmp_path.glob(".*"))
 
 
 def test_a_cancelled_close_leaves_only_complete_frames(tmp_path, monkeypatch):
-    from app.output import images
     gate = threading.Event()
-    original = images.write_frame
+    original = frame_writer.write_frame_file
 
     def slow_write(*args, **kwargs):
         gate.wait(5)
         time.sleep(0.01)
         return original(*args, **kwargs)
 
-    monkeypatch.setattr(images, "write_frame", slow_write)
+    monkeypatch.setattr(frame_writer, "write_frame_file", slow_write)
     done = []
     w = FrameWriter(done.append, threads=2)
     for i in range(4):                     # no more than 2 x threads: submit never blocks
@@ -54,7 +54,36 @@ def test_a_cancelled_close_leaves_only_complete_frames(tmp_path, monkeypatch):
     assert 2 <= len(written) <= 4            # the writes under way finished; queued ones may be dropped
     for name in written:
         assert oiio.ImageBuf(str(tmp_path / name)).get_pixels().shape == (16, 24, 3)
-    assert not list(tmp_path.glob(".mandelbulb-*"))
+    assert not list(tmp_path.glob(".*"))
+
+
+def test_png_frames_from_pixels_and_from_frames_are_one_file_at_the_fast_level(tmp_path, rng):
+    """The read-back's 8-bit pixels and the Frame they came from make the same PNG file; it holds the
+    pixels that images.write_frame writes (OpenImageIO's default level 6), in a file that is larger
+    (level 1, Sub filter) but not by much; an EXR frame holds the Frame's floats."""
+    from app.output.frame_writer import write_frame_file
+    from app.output.images import frame_to_imagebuf, write_frame
+
+    h, w = 48, 64
+    y, x = np.mgrid[0:h, 0:w]
+    color = np.stack([x / w, y / h, 0.5 + 0.5 * np.sin(x / 5.0) * np.cos(y / 7.0), np.ones((h, w))], -1)
+    f = Frame(color=(color + rng.normal(0, 0.01, color.shape)).clip(0, 1).astype(np.float32),
+              depth=(1 + x / w).astype(np.float32), steps=(x % 17).astype(np.float32))
+    rgb8 = frame_to_imagebuf(f, "png").get_pixels(oiio.UINT8)
+    write_frame_file(rgb8, tmp_path / "pixels.png", {"mandelbulb:scene": "{}"})
+    write_frame_file(f, tmp_path / "frame.png", {"mandelbulb:scene": "{}"})
+    write_frame(f, tmp_path / "default.png", {"mandelbulb:scene": "{}"})
+    assert (tmp_path / "pixels.png").read_bytes() == (tmp_path / "frame.png").read_bytes()
+    fast, default = oiio.ImageBuf(str(tmp_path / "pixels.png")), oiio.ImageBuf(str(tmp_path / "default.png"))
+    assert np.array_equal(fast.get_pixels(oiio.UINT8), default.get_pixels(oiio.UINT8))
+    assert fast.spec().getattribute("mandelbulb:scene") == "{}"
+    size, default_size = (tmp_path / "pixels.png").stat().st_size, (tmp_path / "default.png").stat().st_size
+    assert default_size < size < 1.5 * default_size
+    write_frame_file(f, tmp_path / "frame.exr")
+    exr = oiio.ImageBuf(str(tmp_path / "frame.exr"))
+    assert exr.spec().channelnames == ("R", "G", "B", "A", "Z", "steps")
+    assert np.array_equal(exr.get_pixels(oiio.FLOAT)[..., :4], f.color)
+    assert not list(tmp_path.glob(".*"))
 
 
 def test_the_warm_up_runs_for_its_frames_and_its_time():

@@ -1,11 +1,18 @@
 """`mandelbulb animate PATH.json`: render a camera path (app/output/path.py) headless, frame by frame.
 
-Frames go to a folder as `frame-NNNNN.png` (or `.exr`), each written atomically by app/output/images.py, or
-into a video (`--out FILE.mp4`: the frames are rendered into `FILE.mp4.frames/` first, then encoded
-with PyAV, the optional extra `video`). A frame that is on disk is finished, so an interrupted run
-(Ctrl-C, SIGTERM, a crash) resumes where it stopped; the folder's `animation.json` holds a digest of
-every frame's scene, and frames of another animation are never mixed in or replaced without
-`--replace`. `--ray [ADDRESS]` spreads the frames over a Ray cluster (app/output/distributed.py).
+Every frame is drawn, read back a few frames later without stalling the GPU (app/gpu/readback.py: 8-bit
+RGB for PNG and video, the float Frame for EXR) and handed on:
+
+    --out FOLDER     frame-NNNNN.png (or .exr) files, written by threads (app/output/frame_writer.py),
+                     each atomically: a frame on disk is finished, so an interrupted run (Ctrl-C, SIGTERM,
+                     a crash, kill -9) resumes with the missing frames; the folder's `animation.json`
+                     holds a digest of every frame's scene, and frames of another animation are never
+                     mixed in or replaced without `--replace`
+    --out FILE.mp4   a video encoded in this process from memory, in segments that an interrupted run
+                     keeps (app/output/video.py; PyAV, the optional extra `video`); `--keep-frames`
+                     writes the PNG frames too, into FILE.mp4.frames/
+
+`--ray [ADDRESS]` spreads the frames over a Ray cluster (app/output/distributed.py).
 """
 
 from __future__ import annotations
@@ -21,12 +28,13 @@ import sys
 import time
 from pathlib import Path
 
-from app.output.atomic import write_text
+from app.output.atomic import folder_of, write_text
+from app.output.frame_writer import FrameWriter, remove_temporaries
+from app.output.images import image_format
 from app.output.tasks import frame_attributes, render_frame  # noqa: F401 (importable here)
-from app.output.video import VIDEO_SUFFIXES, encode_video
+from app.output.video import VIDEO_SUFFIXES
 from app import flags
 from app.errors import UserError
-from app.gpu.antialias import render_image
 from app.gpu.precision_choice import add_precision_argument, choose_precision
 from app.model import shading
 from app.model.look import add_look_arguments, look_from_args
@@ -73,7 +81,8 @@ def digest(scenes: list[Scene]) -> str:
 
 def prepare_folder(folder: Path, scenes: list[Scene], fps: float, replace: bool) -> int:
     """Make `folder` hold this animation's frames: create it, or check that what is there belongs to the
-    same frames (animation.json), or with `replace` remove the frames there. Returns frames removed."""
+    same frames (animation.json), or with `replace` remove the frames there. The temporaries of a killed
+    run are removed. Returns frames removed."""
     manifest = {"mandelbulb_animation": 1, "frames": len(scenes), "fps": fps, "width": scenes[0].width,
                 "height": scenes[0].height, "scenes_sha256": digest(scenes)}
     if folder.exists() and not folder.is_dir():
@@ -84,7 +93,8 @@ def prepare_folder(folder: Path, scenes: list[Scene], fps: float, replace: bool)
         raise UserError(f"cannot write to {str(folder)!r}: folder {str(parent)!r} does not exist")
     folder.mkdir(exist_ok=True)
     frames = [p for p in folder.iterdir() if _FRAME_NAME.match(p.name)]
-    for stale in folder.glob(".frame-*"):   # temporaries of a killed writer (never a finished frame)
+    remove_temporaries(folder)           # of a killed writer (never a finished frame)
+    for stale in folder.glob(".animation.*"):
         stale.unlink(missing_ok=True)
     removed = 0
     if replace:
@@ -105,38 +115,59 @@ def prepare_folder(folder: Path, scenes: list[Scene], fps: float, replace: bool)
 
 
 # -- rendering ------------------------------------------------------------------------------------
-def render_local(jobs: list[tuple[int, Scene, Path]], gpu: int, progress, passes: str = "auto",
-                 precisions: list[str] | None = None) -> int:
-    """Render the jobs in this process, in order; progress(index) after each. Returns frames rendered.
-    `precisions`: each frame's precision by index ("float" or "double"; default float)."""
+def render_frames(order: list[int], scenes: list[Scene], kind: str, sink, gpu: int = 0, passes: str = "auto",
+                  precisions: list[str] | None = None) -> None:
+    """Render the frames `order` names, in that order, in this process; sink(index, pixels) for each,
+    in the same order, as its read-back completes (`kind`: app/gpu/readback.py's KINDS). `precisions`:
+    each frame's precision by index ("float" or "double"; default float)."""
     from app.gpu.context import headless_context
     from app.gpu.pass_choice import resolve
+    from app.gpu.readback import Readback
     from app.gpu.renderer import Renderer
 
-    from app.output.frame_writer import FrameWriter
-
     ctx = headless_context(gpu)
-    renderer = None
-    rendered = 0
-    writer = FrameWriter(progress)       # frames are encoded by threads while the next ones render
-    finished = False
+    renderer = ring = None
     try:
-        for index, scene, out in jobs:
-            if out.exists():             # a finished frame of an earlier run: kept
-                progress(index)
-                continue
+        for index in order:
+            scene = scenes[index]
             if renderer is None:
                 renderer = Renderer(ctx, scene.width, scene.height, passes=resolve(ctx, passes))
+                ring = Readback(renderer, kind)
             renderer.precision = precisions[index] if precisions else "float"
-            writer.submit(render_image(renderer, scene), out, frame_attributes(scene), index)
-            rendered += 1
-        finished = True
+            for tag, pixels in ring.render(scene, index):
+                sink(tag, pixels)
+        if ring is not None:
+            for tag, pixels in ring.drain():
+                sink(tag, pixels)
     finally:
-        writer.close(cancel=not finished)
+        if ring is not None:
+            ring.release()
         if renderer is not None:
             renderer.release()
         ctx.release()
-    return rendered
+
+
+def render_local(jobs: list[tuple[int, Scene, Path]], gpu: int, progress, passes: str = "auto",
+                 precisions: list[str] | None = None) -> int:
+    """Render the jobs [(index, scene, frame file)] in this process into their files (those on disk are
+    kept); progress(index) once each is on disk. Returns frames rendered."""
+    files = {index: (scene, out) for index, scene, out in jobs}
+    todo = [index for index, (_, out) in files.items() if not out.exists()]
+    for index in files.keys() - set(todo):   # a finished frame of an earlier run: kept
+        progress(index)
+    if not todo:
+        return 0
+    scenes = {index: scene for index, (scene, _) in files.items()}
+    kind = "float" if image_format(files[todo[0]][1]) == "exr" else "rgb8"
+    writer = FrameWriter(progress)          # frames are encoded by threads while the next ones render
+    finished = False
+    try:
+        render_frames(todo, scenes, kind, lambda index, pixels: writer.submit(
+            pixels, files[index][1], frame_attributes(files[index][0]), index), gpu, passes, precisions)
+        finished = True
+    finally:
+        writer.close(cancel=not finished)
+    return len(todo)
 
 
 def _interrupt(signum, frame):
@@ -153,7 +184,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="frame files in a folder: png (RGB) or exr (R, G, B, A, Z, steps); default png")
     p.add_argument("--replace", action="store_true",
                    help="render every frame again (frames on disk are kept and skipped otherwise)")
-    p.add_argument("--keep-frames", action="store_true", help="video: keep the PNG frames after encoding")
+    p.add_argument("--keep-frames", action="store_true",
+                   help="video: also write its frames as PNG files, into FILE.mp4.frames/")
     p.add_argument("--keyframe-timing", action="store_true",
                    help="use the keyframes' own times instead of timing by scale (Eq. 5.3 along the path)")
     p.add_argument("--speed", type=float, help="timing by scale: Eq. 5.3's translationSpeed, fractions of the DE "
@@ -174,26 +206,35 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     add_precision_argument(p)  # per frame: auto is double where float32 runs out
 
 
-def _frames_folder(args, out: Path, video: bool) -> Path:
-    """Where the frames go: --out, or beside the video; a video's needs checked before any frame."""
-    if video:
-        if args.format != "png":
-            raise UserError("a video is encoded from PNG frames: --format exr needs --out FOLDER")
-        try:
-            import av  # noqa: F401  (checked before any frame is rendered)
-        except ImportError:
-            raise UserError("writing a video needs PyAV: pip install -e '.[video]' (or pip install av), "
-                                "or give --out FOLDER for PNG frames") from None
-        if out.exists() and not args.replace:
-            raise UserError(f"{str(out)!r} exists; use --replace to replace it")
-        return out.with_name(out.name + ".frames")
-    return out
+#: extensions of files that animate does not write (anything else is a folder's name)
+UNWRITABLE_SUFFIXES = (".gif", ".apng", ".webp", ".webm", ".avi", ".flv", ".wmv", ".m4v", ".mpg", ".mpeg", ".ts",
+                       ".y4m", ".png", ".exr", ".jpg", ".jpeg", ".tif", ".tiff", ".bmp", ".hdr")
+
+
+def _check_out(args, out: Path, video: bool) -> None:
+    """What --out asks for, checked before any frame: a file type animate writes, PyAV for a video."""
+    if out.suffix.lower() in UNWRITABLE_SUFFIXES and not out.is_dir():
+        raise UserError(f"cannot write {str(out)!r}: --out takes a video ({', '.join(VIDEO_SUFFIXES)}) or a "
+                        f"folder for frame-NNNNN.png or .exr files, not a {out.suffix} file")
+    if not video:
+        return
+    if args.format != "png":
+        raise UserError("a video holds 8-bit RGB frames: --format exr needs --out FOLDER")
+    try:
+        import av  # noqa: F401  (checked before any frame is rendered)
+    except ImportError:
+        raise UserError("writing a video needs PyAV: pip install -e '.[video]' (or pip install av), "
+                            "or give --out FOLDER for PNG frames") from None
+    if out.exists() and not args.replace:
+        raise UserError(f"{str(out)!r} exists; use --replace to replace it")
+    if not folder_of(out).is_dir():
+        raise UserError(f"cannot write to {str(out)!r}: folder {str(folder_of(out))!r} does not exist")
 
 
 def run(args) -> int:
     out = Path(args.out)
     video = out.suffix.lower() in VIDEO_SUFFIXES
-    folder = _frames_folder(args, out, video)
+    _check_out(args, out, video)
     if args.ray is not None:
         from app.output.distributed import require_ray
         require_ray()   # before anything is rendered or written
@@ -207,67 +248,130 @@ def run(args) -> int:
     if args.ray is not None and deep:
         raise UserError(f"{len(deep)} frames (first: {deep[0]}) render in double precision, which runs in "
                         f"this process only: leave out --ray")
-    if video and (scenes[0].width % 2 or scenes[0].height % 2):
-        raise UserError(f"a video needs an even width and height (H.264 in yuv420p), got "
-                            f"{scenes[0].width}x{scenes[0].height}")
-    removed = prepare_folder(folder, scenes, flight.fps, args.replace)
-    n = len(scenes)
-    paths = [folder / frame_name(k, n, args.format) for k in range(n)]
-    jobs = [(k, scenes[k], paths[k]) for k in range(n) if not paths[k].exists()]
-    print(f"{n} frames ({flight.duration:.2f} s at {flight.fps:g} fps, {flight.timing} timing, keyframes at "
-          f"frames {', '.join(map(str, flight.keyframe_frames))}); {n - len(jobs)} on disk kept"
-          + (f", {removed} removed (--replace)" if removed else "") + f"; rendering {len(jobs)}",
-          file=sys.stderr, flush=True)
+    n, size = len(scenes), (scenes[0].width, scenes[0].height)
+    if video and (size[0] % 2 or size[1] % 2):
+        raise UserError(f"a video needs an even width and height (H.264 in yuv420p), got {size[0]}x{size[1]}")
 
-    previous_sigterm = signal.signal(signal.SIGTERM, _interrupt)   # finish the frame being written
+    plan = _Plan(args, out, video, scenes, precisions, flight.fps)
+    print(f"{n} frames ({flight.duration:.2f} s at {flight.fps:g} fps, {flight.timing} timing, keyframes at "
+          f"frames {', '.join(map(str, flight.keyframe_frames))}); {plan.kept_text()}; rendering {len(plan.order)}",
+          file=sys.stderr, flush=True)
+    previous_sigterm = signal.signal(signal.SIGTERM, _interrupt)   # finish the files being written
     try:
         with contextlib.ExitStack() as stack:
-            if args.ray is not None and jobs:   # the cluster's start is not part of the frames' time
+            if args.ray is not None and plan.order:   # the cluster's start is not part of the frames' time
                 from app.output.distributed import cluster
                 stack.enter_context(cluster(args.ray))
-            rendered, seconds = _render(args, jobs, n, precisions)
+            rendered, seconds = _render(args, plan, scenes, precisions)
     finally:
         signal.signal(signal.SIGTERM, previous_sigterm)
-    missing = [p for p in paths if not p.exists()]
-    if missing:
-        raise UserError(f"{len(missing)} frames were not written (first: {missing[0]})")
+    plan.check_complete()
     print(f"rendered {rendered} frames in {seconds:.2f} s"
-          + (f" ({rendered / seconds:.2f} fps)" if rendered and seconds > 0 else "") + f" into {folder}",
-          flush=True)
+          + (f" ({rendered / seconds:.2f} fps)" if rendered and seconds > 0 else "")
+          + f" into {plan.folder if plan.folder is not None else out}", flush=True)
     if video:
-        _encode(args, paths, out, folder, flight)
+        plan.video.join()
+        print(f"wrote {out} ({n} frames, {flight.duration:.2f} s)", flush=True)
     return 0
 
 
-def _encode(args, paths: list[Path], out: Path, folder: Path, flight) -> None:
-    """The frames into the video; the frames' folder removed unless --keep-frames."""
-    from app.progress import bar as progress_bar
+class _Plan:
+    """What a run writes and which frames it renders: the frame files of a folder (or a video's
+    --keep-frames), a video's segments, and the frames neither has, in the order to render them."""
 
-    n = len(paths)
-    with progress_bar(n, "encode", "frame") as bar:
-        encode_video(paths, out, flight.fps, lambda _i: bar.update())
-    if not args.keep_frames:
-        for p in paths:
-            p.unlink()
-        (folder / MANIFEST).unlink(missing_ok=True)
-        try:
-            folder.rmdir()
-        except OSError:   # something else is in there: leave it
-            pass
-    print(f"wrote {out} ({n} frames, {flight.duration:.2f} s)", flush=True)
-
-
-def _render(args, jobs, total: int, precisions: list[str]) -> tuple[int, float]:
-    """Render the jobs (in this process or over Ray) under one progress bar of all `total` frames,
-    each frame in its precision; returns (frames rendered, seconds)."""
-    from app.progress import bar as progress_bar
-
-    started = time.perf_counter()
-    with progress_bar(total, "animate", "frame", initial=total - len(jobs)) as bar:
-        if args.ray is not None and jobs:
-            from app.output.distributed import render_frames
-            rendered = render_frames(jobs, args.ray, gpu=args.gpu, gpus_per_task=args.gpus_per_task,
-                                     passes=args.passes, progress=lambda _result: bar.update())
+    def __init__(self, args, out: Path, video: bool, scenes: list[Scene], precisions: list[str], fps: float):
+        n = len(scenes)
+        self.scenes = scenes
+        self.folder = out.with_name(out.name + ".frames") if video and args.keep_frames else \
+            (None if video else out)
+        self.video = self.removed = None
+        if self.folder is not None:
+            self.removed = prepare_folder(self.folder, scenes, fps, args.replace)
+            self.paths = [self.folder / frame_name(k, n, args.format) for k in range(n)]
+            files = [k for k in range(n) if not self.paths[k].exists()]
         else:
-            rendered = render_local(jobs, args.gpu, lambda _index: bar.update(), args.passes, precisions)
-    return rendered, time.perf_counter() - started
+            self.paths, files = [], []
+        self.encode: set[int] = set()
+        if video:
+            from app.output.video import SegmentedVideo, choose_encoder
+
+            self.encoder = choose_encoder()
+            identities = [s.to_json() + "\n" + p for s, p in zip(scenes, precisions)]
+            self.video = SegmentedVideo(out, identities, fps, (scenes[0].width, scenes[0].height), self.encoder)
+            self.kept_segments, _ = self.video.prepare(args.replace)
+            self.order = self.video.missing_frames()
+            self.encode = set(self.order)
+            self.order += [k for k in files if k not in self.encode]     # --keep-frames: PNGs of kept segments
+        else:
+            self.order = files
+        self.write = set(files)
+
+    def kept_text(self) -> str:
+        parts = []
+        if self.folder is not None:
+            parts.append(f"{len(self.scenes) - len(self.write)} on disk kept"
+                         + (f", {self.removed} removed (--replace)" if self.removed else ""))
+        if self.video is not None:
+            e = self.encoder
+            how = ", ".join(f"{k} {v}" for k, v in e.options.items())
+            parts.append(f"{self.kept_segments} of {len(self.video.paths)} segments kept; {e.codec} ({how}"
+                         + (f", {e.threads} threads" if e.threads else "") + ")"
+                         + (f", {e.parallel} segments at once" if e.parallel > 1 else ""))
+        return "; ".join(parts)
+
+    def kind(self, fmt: str) -> str:
+        return "float" if fmt == "exr" else "rgb8"
+
+    def sink(self, writer, bar):
+        """sink(index, pixels): the frame to its segment's encoder and to its file, as each needs it."""
+        def take(index, pixels):
+            if index in self.encode:
+                self.video.add(index, pixels)
+                bar.update()
+            if index in self.write:
+                writer.submit(pixels, self.paths[index], frame_attributes(self.scenes[index]), index)
+        return take
+
+    def check_complete(self) -> None:
+        missing = [p for p in self.paths if not p.exists()]
+        if missing:
+            raise UserError(f"{len(missing)} frames were not written (first: {missing[0]})")
+        if self.video is not None and not self.video.complete():
+            raise UserError(f"{sum(not p.exists() for p in self.video.paths)} segments of the video were "
+                            f"not written")
+
+
+def _render(args, plan: _Plan, scenes: list[Scene], precisions: list[str]) -> tuple[int, float]:
+    """Render the plan's frames (in this process or over Ray) under one progress bar of all frames,
+    each frame in its precision; returns (frames rendered, seconds) until the last is written or encoded."""
+    from app.progress import bar as progress_bar
+
+    total, todo = len(scenes), len(plan.order)
+    started = time.perf_counter()
+    with progress_bar(total, "animate", "frame", initial=total - todo) as bar:
+        if args.ray is not None and plan.video is None:   # the workers write the frame files
+            if plan.order:
+                from app.output.distributed import render_frames as ray_frames
+                jobs = [(k, scenes[k], plan.paths[k]) for k in plan.order]
+                ray_frames(jobs, args.ray, gpu=args.gpu, gpus_per_task=args.gpus_per_task, passes=args.passes,
+                           progress=lambda _result: bar.update())
+        else:
+            # a frame written as a file only (no segment wants it) counts once it is on disk
+            writer = FrameWriter(lambda index: None if index in plan.encode else bar.update())
+            finished = False
+            try:
+                sink = plan.sink(writer, bar)
+                if args.ray is not None:
+                    from app.output.distributed import render_frame_pixels
+                    render_frame_pixels([(k, scenes[k]) for k in plan.order], args.ray, gpu=args.gpu,
+                                        gpus_per_task=args.gpus_per_task, passes=args.passes,
+                                        on_frame=lambda result: sink(result[0], result[1]))
+                elif plan.order:
+                    render_frames(plan.order, scenes, plan.kind(args.format), sink, args.gpu, args.passes,
+                                  precisions)
+                finished = True
+            finally:
+                writer.close(cancel=not finished)
+                if plan.video is not None:
+                    plan.video.close()
+    return todo, time.perf_counter() - started

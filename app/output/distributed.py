@@ -9,10 +9,11 @@ Each task asks for `gpus_per_task` GPUs (default 1) on a cluster that has GPUs, 
 CPU-only cluster renders on Mesa's llvmpipe). A task renders on the EGL device whose index is the GPU
 id Ray assigned it (`ray.get_gpu_ids()`; on a CPU-only cluster the --gpu device) with one EGL context
 and renderer per worker process, kept for the worker's next tasks, so shaders compile once per
-worker. A frame task writes its frame file itself, atomically (app/output/images.py), and skips a frame
-that is already on disk: a task retried after its worker died (`max_retries`) therefore never writes
-a frame twice and none is lost. A tile task returns its pixels; the driver streams them into the
-poster (app/output/poster.py) with a bounded number of tiles in flight. The driver shows one progress bar.
+worker. A frame task writes its frame file itself, atomically (app/output/frame_writer.py), and skips a
+frame that is already on disk: a task retried after its worker died (`max_retries`) therefore never
+writes a frame twice and none is lost. A video's frame task returns its 8-bit RGB, which the driver
+hands to the video's encoders (app/output/video.py); a tile task returns its pixels, which the driver
+streams into the poster (app/output/poster.py); both with a bounded number of tasks in flight. The driver shows one progress bar.
 The same renderer and the same conversions run as in a single process, so the files are identical.
 """
 
@@ -140,6 +141,14 @@ def frame_task(index: int, scene, out: str, fallback_device: int, passes: str = 
     return index, os.getpid(), rendered, describe_worker()
 
 
+def frame_pixels_task(index: int, scene, fallback_device: int, passes: str = "auto"):
+    """Render frame `index` and return its 8-bit RGB (a video's frame); (index, pixels, pid, device)."""
+    from app.output.tasks import frame_rgb8
+
+    renderer = worker_renderer(fallback_device, scene.width, scene.height, passes)
+    return index, frame_rgb8(renderer, scene), os.getpid(), describe_worker()
+
+
 def tile_task(scene, rect, fmt: str, fallback_device: int, passes: str = "auto"):
     """The pixels of one poster tile, as the file stores them; (rect, pixels, pid, device)."""
     from app.output.tasks import tile_pixels
@@ -191,6 +200,46 @@ def render_frames(jobs, address: str | None, *, gpu: int = 0, gpus_per_task: flo
 
     _collect(ray, refs, started, on_result)
     return sum(rendered)
+
+
+def _stream(ray, remote, argument_lists: list[tuple], window: int, on_result) -> None:
+    """Run remote(*arguments) for each tuple of arguments, at most `window` in flight, on_result(result)
+    as each finishes (in completion order); a task that failed for good ends the run, an interrupt
+    cancels the tasks in flight."""
+    pending, todo = [], list(argument_lists)
+    try:
+        while todo or pending:
+            while todo and len(pending) < window:
+                pending.append(remote.remote(*todo.pop(0)))
+            done, pending = ray.wait(pending, num_returns=1)
+            try:
+                result = ray.get(done[0])
+            except ray.exceptions.RayError as e:
+                text = str(e).strip().splitlines()
+                raise UserError(f"a Ray task failed: {text[-1] if text else type(e).__name__}") from None
+            on_result(result)
+    finally:
+        for ref in pending:
+            ray.cancel(ref, force=True)
+
+
+def render_frame_pixels(jobs, address: str | None, *, gpu: int = 0, gpus_per_task: float = 1.0,
+                        passes: str = "auto", on_frame=None) -> int:
+    """Render jobs [(index, scene)] as Ray tasks that return their 8-bit RGB, a bounded number in flight
+    (the driver holds only those frames); on_frame((index, pixels, pid, device)) as each arrives, in
+    any order. Returns the frames rendered."""
+    ray, started = connect(address)
+    count = []
+    try:
+        options = task_options(ray, gpus_per_task)
+        remote = ray.remote(frame_pixels_task).options(**options)
+        window = TILES_IN_FLIGHT_PER_SLOT * slots(ray, options)
+        _stream(ray, remote, [(index, scene, gpu, passes) for index, scene in jobs], window,
+                lambda result: (count.append(1), on_frame and on_frame(result)))
+    finally:
+        if started:
+            ray.shutdown()
+    return len(count)
 
 
 def render_poster_tiles(scene, rects, writer, address: str | None, *, gpu: int = 0, gpus_per_task: float = 1.0,

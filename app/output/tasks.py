@@ -10,7 +10,8 @@ import OpenImageIO as oiio
 
 from app.gpu.antialias import render_image
 from app.model.params import Scene
-from app.output.images import frame_to_imagebuf, write_frame
+from app.output.frame_writer import write_frame_file
+from app.output.images import frame_to_imagebuf
 
 
 def frame_attributes(scene: Scene) -> dict:
@@ -20,11 +21,17 @@ def frame_attributes(scene: Scene) -> dict:
 
 def render_frame(renderer, scene: Scene, out: Path) -> bool:
     """Render one frame to `out` unless it is there already (a finished frame, e.g. of an earlier
-    attempt of the same task); returns whether it rendered. The file appears complete or not at all."""
+    attempt of the same task); returns whether it rendered. The file appears complete or not at all,
+    the same file as a flight in one process writes."""
     if out.exists():
         return False
-    write_frame(render_image(renderer, scene), out, frame_attributes(scene))   # the look's samples
+    write_frame_file(render_image(renderer, scene), out, frame_attributes(scene))   # the look's samples
     return True
+
+
+def frame_rgb8(renderer, scene: Scene) -> np.ndarray:
+    """Render one frame and return its (H, W, 3) uint8 RGB, the pixels of its PNG (a video's frame)."""
+    return frame_to_imagebuf(render_image(renderer, scene), "png").get_pixels(oiio.UINT8)
 
 
 def tile_pixels(renderer, scene: Scene, rect, fmt: str) -> np.ndarray:
