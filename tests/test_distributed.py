@@ -125,3 +125,13 @@ def test_without_ray_installed_one_line(tmp_path, capsys, monkeypatch):
     assert main(["animate", str(path), "--fps", "12", "--out", str(tmp_path / "o"), "--ray"]) == 2
     assert capsys.readouterr().err == ("mandelbulb: error: --ray needs Ray: pip install -e '.[ray]' (or pip install "
                                        "'ray>=2.9')\n")
+
+
+def test_a_ray_video_equals_the_single_process_video(cluster, tmp_path):
+    """A video's frames as Ray tasks that return their pixels (arriving in any order): the same file."""
+    path = flight_file(tmp_path)
+    one, ray = tmp_path / "one.mp4", tmp_path / "ray.mp4"
+    assert main(["animate", str(path), "--fps", "12", "--out", str(one)]) == 0
+    assert main(["animate", str(path), "--fps", "12", "--out", str(ray), "--ray"]) == 0
+    assert one.read_bytes() == ray.read_bytes()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["flight.json", "one.mp4", "ray.mp4"]

@@ -97,7 +97,6 @@ def opens(codec: str, options: dict) -> bool:
         ctx.time_base = Fraction(1, 30)
         ctx.options = dict(options)
         ctx.open()
-        ctx.close() if hasattr(ctx, "close") else None
         return True
     except Exception:   # PyAV's errors for a missing codec, device or driver are many kinds
         return False
