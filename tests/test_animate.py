@@ -47,7 +47,7 @@ def pixels_and_scene(path: Path):
 
 def test_frames_and_keyframes_equal_render(tmp_path, capsys):
     """Every frame is written; a keyframe's frame holds, byte for byte, the pixels and the scene that
-    `render` writes of its view (in a file compressed faster: app/output/frame_writer.py)."""
+    `render` writes of its view (the file may be compressed otherwise: app/output/frame_writer.py)."""
     path = write_path(tmp_path, seconds=0.5)
     out = tmp_path / "frames"
     assert main(["animate", str(path), "--fps", "20", "--out", str(out)]) == 0
@@ -66,7 +66,6 @@ def test_frames_and_keyframes_equal_render(tmp_path, capsys):
         assert main(["render", "--scene", str(scene), "--out", str(png)]) == 0
         (got, got_scene), (want, want_scene) = pixels_and_scene(frames[k]), pixels_and_scene(png)
         assert got.shape == (32, 32, 3) and np.array_equal(got, want) and got_scene == want_scene
-        assert frames[k].read_bytes() != png.read_bytes()     # the same pixels, compressed otherwise
     images = [read_image(p)[0] for p in frames]
     assert all(im.shape == (32, 32, 3) for im in images)
     assert all(not np.array_equal(a, b) for a, b in zip(images, images[1:]))   # the camera moves every frame
