@@ -127,6 +127,7 @@ def segment_digest(frames: list[str], fps: Fraction, size: tuple[int, int], enco
 
 
 def rate(fps: float) -> Fraction:
+    """The frame rate as the container stores it."""
     return Fraction(fps).limit_denominator(1001)
 
 
@@ -144,7 +145,7 @@ class _SegmentEncoder(threading.Thread):
 
     def run(self) -> None:
         import av
-        from av.video.reformatter import ColorRange, Colorspace
+        from av.video.reformatter import ColorPrimaries, ColorRange, Colorspace, ColorTrc
 
         try:
             with atomic_path(self.path, prefix=self.prefix) as tmp, \
@@ -156,7 +157,7 @@ class _SegmentEncoder(threading.Thread):
                 if self.encoder.threads:
                     cc.thread_count = self.encoder.threads
                 cc.colorspace, cc.color_range = Colorspace.ITU709, ColorRange.MPEG
-                cc.color_primaries, cc.color_trc = 1, 1       # BT.709 (AVCOL_PRI_BT709, AVCOL_TRC_BT709)
+                cc.color_primaries, cc.color_trc = ColorPrimaries.BT709, ColorTrc.BT709
                 stream.options = dict(self.encoder.options)
                 for j in range(self.count):
                     pixels = self.frames.get()
