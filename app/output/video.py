@@ -39,8 +39,8 @@ VIDEO_SUFFIXES = (".mp4", ".mkv", ".mov")
 SEGMENT_SECONDS = 2.0
 #: H.264 constant rate factor: 18 is visually lossless for most content (x264's own guidance)
 X264_CRF = 18
-#: x264's speed against size: veryfast keeps up with the GPU on the CPUs of a GPU machine where the
-#: default (medium) does not, for a little size (measured: docs/what-we-tried.md, "Video encoder")
+#: x264's speed against size: veryfast takes a fraction of the default's (medium) CPU time for a
+#: little size (measured: docs/what-we-tried.md, "Video encoder")
 X264_PRESET = "veryfast"
 #: x264 threads per segment; fixed, since x264's output depends on its thread count
 X264_THREADS = 4
