@@ -11,23 +11,42 @@ real2 complexMul(real2 a, real2 b) {
     return real2(a.x * b.x - a.y * b.y, a.x * b.y + a.y * b.x);
 }
 
-// a^POWER_INTEGER by binary exponentiation (the exponent is a compile-time constant: unrolled).
+#ifndef BULB_POWER_BITS
+#define BULB_POWER_BITS
+const int POWER_LOWEST_BIT = POWER_INTEGER & -POWER_INTEGER;
+#define POWER_TAKE(bit, result, a, times) \
+    if ((POWER_INTEGER & (bit)) != 0) result = (bit) == POWER_LOWEST_BIT ? (a) : times(result, a)
+#define POWER_SQUARE(bit, a, times) if (POWER_INTEGER >= (bit)) a = times(a, a)
+
+#define POWER_MINUS_ONE (POWER_INTEGER - 1)
+const int POWER_MINUS_ONE_LOWEST_BIT = POWER_MINUS_ONE & -POWER_MINUS_ONE;
+#define POWER_MINUS_ONE_TAKE(bit, result, x) \
+    if ((POWER_MINUS_ONE & (bit)) != 0) result = (bit) == POWER_MINUS_ONE_LOWEST_BIT ? (x) : result * (x)
+#define POWER_MINUS_ONE_SQUARE(bit, x) if (POWER_MINUS_ONE >= (bit)) x = x * x
+#endif
+
+// Binary exponentiation, written out for the five bits an exponent of 2..16 has: the conditions are
+// compile-time constants, so each power compiles to its squarings and products alone. (A loop
+// `for (n = POWER_INTEGER; n > 0; n >>= 1)` computes the same, but the GLSL compilers tried leave it
+// a loop with its branches.) The lowest set bit takes the power itself rather than 1 x it.
+// a^POWER_INTEGER:
 real2 complexPowInteger(real2 a) {
     real2 result = real2(1.0, 0.0);
-    for (int n = POWER_INTEGER; n > 0; n >>= 1) {
-        if ((n & 1) != 0) result = complexMul(result, a);
-        if (n > 1) a = complexMul(a, a);
-    }
+    POWER_TAKE(1, result, a, complexMul);
+    POWER_SQUARE(2, a, complexMul);  POWER_TAKE(2, result, a, complexMul);
+    POWER_SQUARE(4, a, complexMul);  POWER_TAKE(4, result, a, complexMul);
+    POWER_SQUARE(8, a, complexMul);  POWER_TAKE(8, result, a, complexMul);
+    POWER_SQUARE(16, a, complexMul); POWER_TAKE(16, result, a, complexMul);
     return result;
 }
 
-// x^(POWER_INTEGER - 1), for the derivative's chain rule.
+// x^(POWER_INTEGER - 1), for the derivative's chain rule: the same bits of POWER_INTEGER - 1
 real powIntegerMinusOne(real x) {
     real result = 1.0;
-    for (int n = POWER_INTEGER - 1; n > 0; n >>= 1) {
-        if ((n & 1) != 0) result *= x;
-        if (n > 1) x *= x;
-    }
+    POWER_MINUS_ONE_TAKE(1, result, x);
+    POWER_MINUS_ONE_SQUARE(2, x);  POWER_MINUS_ONE_TAKE(2, result, x);
+    POWER_MINUS_ONE_SQUARE(4, x);  POWER_MINUS_ONE_TAKE(4, result, x);
+    POWER_MINUS_ONE_SQUARE(8, x);  POWER_MINUS_ONE_TAKE(8, result, x);
     return result;
 }
 
