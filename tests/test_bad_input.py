@@ -136,6 +136,21 @@ def test_a_read_only_folder_is_found_before_rendering(tmp_path, no_gl):
     assert_refused(["stress", "--out", "/sys/x.json"], tmp_path, "Permission denied")
 
 
+def test_a_path_through_a_file_names_the_file(tmp_path, no_gl):
+    """--out ro/a.png/b.png where ro/a.png is a file: the message says that it is a file (not that a
+    folder does not exist), also deeper down and for a link to nothing; bench and stress say the same."""
+    (tmp_path / "a.png").write_bytes(b"x")
+    (tmp_path / "gone").symlink_to(tmp_path / "nothing-here")
+    for out in ("a.png/b.png", "a.png/c/b.png"):
+        line = assert_refused(render_argv(tmp_path, out=out), tmp_path, "a.png' is a file, not a folder")
+        assert "does not exist" not in line
+    assert_refused(render_argv(tmp_path, out="gone/b.png"), tmp_path, "is a link to nothing")
+    assert_refused(render_argv(tmp_path, out="no/b.png"), tmp_path, "folder")
+    assert_refused(["bench", "--scenes", "front", "--out", str(tmp_path / "a.png" / "x.json")], tmp_path,
+                   "is a file, not a folder")
+    assert_refused(["stress", "--out", str(tmp_path / "a.png" / "x.json")], tmp_path, "is a file, not a folder")
+
+
 def test_sweep_without_matplotlib_says_so_before_measuring(tmp_path, no_gl, monkeypatch):
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     argv = ["bench", "--sweep", "--scenes", "front", "--width", "8", "--height", "8", "--frames", "1",

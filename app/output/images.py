@@ -63,8 +63,8 @@ def check_output(path) -> str:
 
 def check_writable(path) -> None:
     """That a file can be written at `path`, before any work is done for it: the name fits the file
-    system, the folder exists and takes a new file (one is created there and removed again), the
-    path is no folder. Raises ImageError with a one-line reason."""
+    system, the folder exists (where a file stands in its way, that file is named) and takes a new file
+    (one is created there and removed again), the path is no folder. Raises ImageError with a one-line reason."""
     path = Path(path)
     shown, folder = short_repr(str(path)), _folder(path)
     try:
@@ -76,6 +76,12 @@ def check_writable(path) -> None:
             raise ImageError(f"cannot write {shown}: its name is {len(os.fsencode(path.name))} bytes long, "
                              f"the file system allows at most {name_max}")
         if not folder.is_dir():
+            # the nearest part of the path that is there: a file in the way (out.png/x.png where out.png
+            # is a file) or a link to nothing is named, rather than the folder said not to exist
+            blocker = next((f for f in (folder, *folder.parents) if os.path.lexists(f)), None)
+            if blocker is not None and not blocker.is_dir():
+                what = "a link to nothing" if not blocker.exists() else "a file, not a folder"
+                raise ImageError(f"cannot write {shown}: {short_repr(str(blocker))} is {what}")
             raise ImageError(f"cannot write {shown}: folder {short_repr(str(folder))} does not exist")
         if path.is_dir():
             raise ImageError(f"cannot write {shown}: it is a folder")
