@@ -154,3 +154,29 @@ def test_the_parameter_box_walk_finds_a_wrong_image(ctx, renderer, monkeypatch):
     rows = stress_walk.parameter_box_walk(renderer, 16, powers=(2.0,), bailouts=(2.0,), iterations=(10,),
                                      methods=("classic",))
     assert all("hit mask differs" in r["failures"][0] for r in rows)
+
+
+def test_an_interrupted_stress_writes_what_it_measured(tmp_path, monkeypatch, capsys):
+    """A SIGTERM (as from `timeout`) during the accel-vs-classic views, after the 18 deep-zoom renders: exit
+    130, the JSON holds those 18 results and says it is incomplete, and the message starts a line of its
+    own rather than landing on the progress line."""
+    import json
+    import os
+    import signal
+    import time
+
+    from app.cli import main
+    from app.measure import stress_cli
+
+    def terminated(*args, **kwargs):
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(30)          # the handler interrupts this
+
+    monkeypatch.setattr(stress_cli, "compare_over_views", terminated)
+    out = tmp_path / "s.json"
+    assert main(["stress", "--deep-only", "--size", "12", "--out", str(out)]) == 130
+    err = capsys.readouterr().err
+    assert "\nmandelbulb: interrupted after 18 steps; writing what was measured\n" in err, err[-300:]
+    data = json.loads(out.read_text())
+    assert data["complete"] is False and len(data["deep_zoom"]) == 18 and data["accel_vs_classic"] == []
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL

@@ -5,6 +5,8 @@ app/measure/stress_walk.py); JSON of every result, the failures on stdout."""
 from __future__ import annotations
 
 import dataclasses
+import signal
+import sys
 import time
 from pathlib import Path
 
@@ -39,43 +41,69 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     from app.gpu.context import headless_context
-    from app.gpu.renderer import Renderer
 
     big, accel_methods, out = _check_args(args)
-    full = not args.deep_only
-    big = big if full else None
     ctx = headless_context(args.gpu)
     started = time.perf_counter()
-    noise = measure_depth_noise(ctx)
-    renderer = Renderer(ctx, args.size, args.size)
     steps = Steps(0, "stress")
-    results = []
-    # hook: the deep-zoom cases of issue 13 (app/measure/stress_deep.py), in double against the float64 march
-    deep = stress_deep_zoom(renderer, args.size, progress=steps.step)
-    references = {}   # a view's float64 march, shared by its methods
-    for case in stability_cases(args.size) if full else []:
-        renderer.resize(case.scene.width, case.scene.height)
-        renderer.render(case.scene)
-        results.append(check_frame(case, renderer.read(), noise, references=references))
-        steps.step(f"{case.name}: {'; '.join(results[-1]['failures']) or 'ok'}")
-    walk = parameter_box_walk(renderer, progress=steps.step) if args.walk and full else []
-    methods = compare_over_views(renderer, random_views(args.views if full else 0, args.size), accel_methods,
-                                 steps.step)
-    tunnelling = tunnelling_summary(methods, accel_methods)
-    big_result = _big_frame(ctx, renderer, big, noise, steps) if big is not None else None
-    zoom = zoom_limit_measurement(ctx, renderer, 96, noise) if full else []
-    renderer.release()
-    steps.close()
-    limit_960 = resolution_limit(dataclasses.replace(load_scene("front"), width=960, height=960), noise)
-    failures = sum(bool(r["failures"]) for r in deep + results + walk + list(tunnelling.values())
-                   + ([big_result] if big_result else []))
-    data = {"mandelbulb_stress": 1, "gpu": gpu_info(ctx), "size": args.size,
-            "gpu_depth_noise_world_units": noise, "float32_zoom_limit_960px_world_units": limit_960,
-            "cases": results, "parameter_box": walk, "accel_vs_classic": methods, "tunnelling": tunnelling,
-            "big_frame": big_result, "zoom": zoom, "deep_zoom": deep,
-            "failed": failures, "seconds": time.perf_counter() - started}
+    data = {"mandelbulb_stress": 1, "complete": False, "gpu": gpu_info(ctx), "size": args.size,
+            "gpu_depth_noise_world_units": None, "float32_zoom_limit_960px_world_units": None,
+            "cases": [], "parameter_box": [], "accel_vs_classic": [], "tunnelling": {}, "big_frame": None,
+            "zoom": [], "deep_zoom": []}
+    # Ctrl-C or a SIGTERM (e.g. from `timeout`) stops the measuring; what was measured is written, as bench does
+    previous_sigterm = signal.signal(signal.SIGTERM, _interrupt)
+    interrupted = False
+    try:
+        _measure(ctx, args, big if not args.deep_only else None, accel_methods, steps, data)
+        data["complete"] = True
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        signal.signal(signal.SIGTERM, previous_sigterm)
+        steps.close()           # ends the progress line: what follows starts on a line of its own
+    if interrupted:
+        sys.stderr.write(f"mandelbulb: interrupted after {steps.done} steps; writing what was measured\n")
+    data["failed"] = sum(bool(r["failures"]) for r in data["deep_zoom"] + data["cases"] + data["parameter_box"]
+                         + list(data["tunnelling"].values()) + ([data["big_frame"]] if data["big_frame"] else []))
+    data["seconds"] = time.perf_counter() - started
     _report(ctx, data, big, out)
-    return 1 if failures else 0
+    return 130 if interrupted else 1 if data["failed"] else 0
+
+
+def _measure(ctx, args, big, accel_methods, steps: Steps, data: dict) -> None:
+    """Every part of the stress run into `data`, each stored as soon as it is measured (an interrupted
+    run keeps the parts before the one it stopped in, and the cases measured so far)."""
+    from app.gpu.renderer import Renderer
+
+    full = not args.deep_only
+    noise = data["gpu_depth_noise_world_units"] = measure_depth_noise(ctx)
+    renderer = Renderer(ctx, args.size, args.size)
+    try:
+        # hook: the deep-zoom cases of issue 13 (app/measure/stress_deep.py), in double against the float64 march
+        data["deep_zoom"] = stress_deep_zoom(renderer, args.size, progress=steps.step)
+        references = {}   # a view's float64 march, shared by its methods
+        for case in stability_cases(args.size) if full else []:
+            renderer.resize(case.scene.width, case.scene.height)
+            renderer.render(case.scene)
+            data["cases"].append(check_frame(case, renderer.read(), noise, references=references))
+            steps.step(f"{case.name}: {'; '.join(data['cases'][-1]['failures']) or 'ok'}")
+        if args.walk and full:
+            data["parameter_box"] = parameter_box_walk(renderer, progress=steps.step)
+        data["accel_vs_classic"] = compare_over_views(renderer, random_views(args.views if full else 0, args.size),
+                                                      accel_methods, steps.step)
+        data["tunnelling"] = tunnelling_summary(data["accel_vs_classic"], accel_methods)
+        if big is not None:
+            data["big_frame"] = _big_frame(ctx, renderer, big, noise, steps)
+        if full:
+            data["zoom"] = zoom_limit_measurement(ctx, renderer, 96, noise)
+    finally:
+        renderer.release()
+    data["float32_zoom_limit_960px_world_units"] = resolution_limit(
+        dataclasses.replace(load_scene("front"), width=960, height=960), noise)
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
 
 
 def _check_args(args):
@@ -115,7 +143,7 @@ def _big_frame(ctx, renderer, big: tuple[int, int], noise: float, steps: Steps) 
 
 
 def _report(ctx, data: dict, big, out: Path) -> None:
-    """The JSON first, then the summary and every failure on stdout."""
+    """The JSON first, then the summary and every failure on stdout (of the parts measured)."""
     from app.gpu.context import describe
 
     data["device"] = describe(ctx)
@@ -123,11 +151,12 @@ def _report(ctx, data: dict, big, out: Path) -> None:
     results, walk, tunnelling = data["cases"], data["parameter_box"], data["tunnelling"]
     noise, limit_960, big_result = data["gpu_depth_noise_world_units"], data["float32_zoom_limit_960px_world_units"], \
         data["big_frame"]
-    print(f"mandelbulb stress on {describe(ctx)}: {len(results)} cases, {len(walk)} renders of the parameter "
-          f"box, {len(data['accel_vs_classic'])} accel-vs-classic comparisons"
-          f"{', one ' + 'x'.join(map(str, big)) + ' frame' if big else ''}: {data['failed']} failed.")
-    print(f"GPU depth noise {noise:.2g} world units: at 960 x 960 (fov 45, alpha 0.001) float32 runs out "
-          f"within {limit_960:.2g} of the surface.")
+    print(f"mandelbulb stress on {describe(ctx)}{'' if data['complete'] else ' (interrupted)'}: {len(results)} cases, "
+          f"{len(walk)} renders of the parameter box, {len(data['accel_vs_classic'])} accel-vs-classic comparisons"
+          f"{', one ' + 'x'.join(map(str, big)) + ' frame' if big_result else ''}: {data['failed']} failed.")
+    if limit_960 is not None:
+        print(f"GPU depth noise {noise:.2g} world units: at 960 x 960 (fov 45, alpha 0.001) float32 runs out "
+              f"within {limit_960:.2g} of the surface.")
     for label, t in (tunnelling.items() if data["accel_vs_classic"] else ()):
         print(f"{label} (riding factor {t['riding_factor']:g}): passes a surface that classic shows on "
               f"{t['tunnelled_fraction']:.2g} of classic's hits; classic passes one that accel shows on "
@@ -136,7 +165,7 @@ def _report(ctx, data: dict, big, out: Path) -> None:
         for f in r["failures"]:
             print(f"FAIL parameter box power {r['power']:g} bailout {r['bailout']:g} iterations {r['iterations']} "
                   f"({r['view']}, {r['method']}): {f}")
-    for line in deep_zoom_summary(data["deep_zoom"]):
+    for line in deep_zoom_summary(data["deep_zoom"]) if data["deep_zoom"] else ():
         print(line)
     for r in data["deep_zoom"] + results + list(tunnelling.values()) + ([big_result] if big_result else []):
         for f in r["failures"]:
