@@ -18,28 +18,50 @@ from app.gpu.renderer import Frame
 from app.output.atomic import AtomicFile, atomic_path, folder_of
 
 FORMATS = {".png": "png", ".exr": "exr"}
+#: PNG's zlib level and row filter: level 1 with the Sub filter writes a 2048 x 2048 render about 4x faster
+#: than OpenImageIO's default (level 6, every filter tried per row) for about 5 % more bytes (the
+#: numbers: app/output/poster.py's docstring); the level is an attribute a caller may override
+PNG_ATTRIBUTES = {"png:compressionLevel": 1, "png:filter": 0x10}     # 0x10: PNG_FILTER_SUB
+#: the EXR's compression: lossless zip of 16 scanlines (or one tile) per chunk; OpenEXR compresses the
+#: chunks of one write on OpenImageIO's "exr_threads" (every core by default). An empty DateTime keeps
+#: OpenImageIO from writing the current time: the same image is the same bytes (a resumed poster too)
+EXR_ATTRIBUTES = {"compression": "zip", "DateTime": ""}
+EXR_CHANNELS = ("R", "G", "B", "A", "Z", "steps")
 
 
 class ImageError(RuntimeError):
     """The image cannot be written or read; str() is one sentence for the user."""
 
 
+def image_spec(width: int, height: int, fmt: str) -> oiio.ImageSpec:
+    """The file's layout: PNG 8-bit RGB, EXR six float channels; with the format's attributes."""
+    if fmt == "png":
+        spec = oiio.ImageSpec(width, height, 3, oiio.UINT8)
+        attributes = PNG_ATTRIBUTES
+    else:
+        spec = oiio.ImageSpec(width, height, len(EXR_CHANNELS), oiio.FLOAT)
+        spec.channelnames = EXR_CHANNELS
+        spec.alpha_channel = 3
+        spec.z_channel = 4
+        attributes = EXR_ATTRIBUTES
+    for k, v in attributes.items():
+        spec.attribute(k, v)
+    return spec
+
+
+def file_pixels(frame: Frame, fmt: str) -> np.ndarray:
+    """The frame's pixels as the file stores them: (h, w, 3) uint8 for PNG (opaque: the background is
+    part of the picture; the EXR keeps the coverage in A), (h, w, 6) float32 for EXR."""
+    if fmt == "png":
+        return np.clip(frame.color[..., :3] * 255.0 + 0.5, 0, 255).astype(np.uint8)
+    return np.ascontiguousarray(np.concatenate([frame.color, frame.depth[..., None], frame.steps[..., None]],
+                                               axis=-1), dtype=np.float32)
+
+
 def frame_to_imagebuf(frame: Frame, fmt: str) -> oiio.ImageBuf:
     h, w = frame.depth.shape
-    if fmt == "png":
-        # opaque: the background is part of the picture (the EXR keeps the coverage in A)
-        rgb = np.clip(frame.color[..., :3] * 255.0 + 0.5, 0, 255).astype(np.uint8)
-        buf = oiio.ImageBuf(oiio.ImageSpec(w, h, 3, oiio.UINT8))
-        buf.set_pixels(oiio.ROI(0, w, 0, h), np.ascontiguousarray(rgb))
-        return buf
-    pixels = np.concatenate([frame.color, frame.depth[..., None], frame.steps[..., None]], axis=-1)
-    spec = oiio.ImageSpec(w, h, 6, oiio.FLOAT)
-    spec.channelnames = ("R", "G", "B", "A", "Z", "steps")
-    spec.alpha_channel = 3
-    spec.z_channel = 4
-    spec.attribute("compression", "zip")
-    buf = oiio.ImageBuf(spec)
-    buf.set_pixels(oiio.ROI(0, w, 0, h), np.ascontiguousarray(pixels, dtype=np.float32))
+    buf = oiio.ImageBuf(image_spec(w, h, fmt))
+    buf.set_pixels(oiio.ROI(0, w, 0, h), file_pixels(frame, fmt))
     return buf
 
 

@@ -6,11 +6,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import OpenImageIO as oiio
 
 from app.gpu.antialias import render_image
 from app.model.params import Scene
-from app.output.images import frame_to_imagebuf, write_frame
+from app.output.images import file_pixels, write_frame
 
 
 def frame_attributes(scene: Scene) -> dict:
@@ -27,10 +26,13 @@ def render_frame(renderer, scene: Scene, out: Path) -> bool:
     return True
 
 
-def tile_pixels(renderer, scene: Scene, rect, fmt: str) -> np.ndarray:
+def tile_pixels(renderer, scene: Scene, rect, fmt: str, check=None) -> np.ndarray:
     """Render one tile and return its pixels as the file stores them: (h, w, 3) uint8 for PNG,
-    (h, w, 6) float32 for EXR, converted exactly as app/output/images.py converts a whole frame."""
+    (h, w, 6) float32 for EXR, converted exactly as app/output/images.py converts a whole frame.
+    `check` (app/output/black_view.py's ViewCheck) counts the tile's lit pixels."""
     x0, y0, x1, y1 = rect
     renderer.resize(x1 - x0, y1 - y0)
-    buf = frame_to_imagebuf(render_image(renderer, scene, origin=(x0, y0)), fmt)   # the look's samples
-    return buf.get_pixels(oiio.UINT8 if fmt == "png" else oiio.FLOAT)
+    frame = render_image(renderer, scene, origin=(x0, y0))   # the look's samples
+    if check is not None:
+        check.add(frame, origin=(x0, y0))
+    return file_pixels(frame, fmt)
