@@ -26,6 +26,7 @@ class _Parser(argparse.ArgumentParser):
 def cmd_render(args) -> int:
     from app.gpu.antialias import render_image
     from app.gpu.context import describe, headless_context
+    from app.output.black_view import black_view_warning
     from app.output.images import check_output, write_frame
     from app.gpu.precision_choice import choose_precision, precision_message
     from app.gpu.renderer import Renderer
@@ -61,6 +62,9 @@ def cmd_render(args) -> int:
     print(f"{'replaced' if existed else 'wrote'} {out} ({scene.width}x{scene.height}, {scene.method}"
           f"{f' {scene.params.block}x{scene.params.block}' if scene.method == 'accel' else ''}, shadows "
           f"{'on' if scene.shadows else 'off'}{describe_look(scene.look)}, {seconds:.2f} s on {describe(ctx)})")
+    warning = black_view_warning(scene, frame)      # from the frame read back anyway: a few DEs on the CPU
+    if warning:
+        print(f"mandelbulb: warning: {warning}", file=sys.stderr)
     return 0
 
 
