@@ -13,8 +13,15 @@ import pytest
 from app.gpu.pass_programs import BUNDLE_COARSE, BUNDLE_TILE
 from app.gpu.renderer import Renderer
 from app.model import camera as cam
+from app.model.params import load_scene
 from app.reference.de import de as de_float64
 from conftest import render, small_scene
+
+
+def under_front_lights(scene):
+    """A deep-zoom scene under the front view's lights, where light 1 is shadowed (the zoom scene
+    files light their surface from where it is not): the case the bundles exist for."""
+    return dataclasses.replace(scene, lights=load_scene("front").lights)
 
 
 def render_with_bundles(ctx, scene, precision="float"):
@@ -93,9 +100,10 @@ def test_deep_zoom_shadows_agree_with_a_cpu_march_to_the_light(ctx, name):
     the bundle's part. At 1e-6 most rays must also cross a gap between the fine and the coarse bundle
     on their own: with the view ray's 50 steps 8 % of the sampled rays ran out, with double's 4 x 50
     (shadow_step_factor) none. Checked on hit pixels against app/reference/march.py
-    (float64, its own DE, 3000 steps, the scene's shadow alpha), which shares no code with the shaders."""
+    (float64, its own DE, 3000 steps, the scene's shadow alpha), which shares no code with the shaders.
+    The front view's lights (`under_front_lights`)."""
     from app.reference.march import reference_march
-    s = small_scene(name, (96, 96), method="accel", shadows=True)
+    s = under_front_lights(small_scene(name, (96, 96), method="accel", shadows=True))
     dark, off = light0_shadowed(ctx, s, "double")
     c = s.camera
     dirs = cam.pixel_directions(c.eye, c.target, c.up, c.fov, s.width, s.height)
@@ -120,11 +128,14 @@ def test_deep_zoom_shadows_agree_with_a_cpu_march_to_the_light(ctx, name):
 
 
 def test_render_in_double_shadows_a_deep_zoom(tmp_path):
-    """`mandelbulb render` at 1e-12 (double, by auto precision) with --shadows: light 0's shadow
-    darkens most of the view, as the CPU march above says it must."""
+    """`mandelbulb render` at 1e-12 (double, by auto precision) with --shadows, under the front view's
+    lights: light 0's shadow darkens most of the view, as the CPU march above says it must."""
+    import json
     from app.cli import main
     from app.output.images import read_image
-    base = ["render", "--scene", "zoom-12", "--width", "96", "--height", "96", "--look", "thesis"]
+    scene = under_front_lights(load_scene("zoom-12")).to_dict()
+    (tmp_path / "zoom-12.json").write_text(json.dumps({k: scene[k] for k in ("name", "camera", "lights")}))
+    base = ["render", "--scene", str(tmp_path / "zoom-12.json"), "--width", "96", "--height", "96", "--look", "thesis"]
     assert main([*base, "--no-shadows", "--out", str(tmp_path / "lit.png")]) == 0
     assert main([*base, "--shadows", "--out", str(tmp_path / "shadowed.png")]) == 0
     lit, _ = read_image(tmp_path / "lit.png")
