@@ -1,19 +1,51 @@
 """Posters: an image larger than one tile, rendered tile by tile into tile-sized targets and streamed
-to disk, so that neither the GPU nor the CPU ever holds the whole image.
+to disk, so that neither the GPU nor the CPU ever holds the whole image, and checkpointed tile by
+tile, so that a poster stopped at any moment (Ctrl-C, SIGTERM, kill -9, a crash) resumes with every
+tile it had finished.
 
 Each tile is the same part of the same image (`Renderer.render(scene, origin=...)`: the rays of the
 whole image, the acceleration blocks of the whole image, since tile origins are multiples of the
 block size), so a poster equals the untiled render pixel for pixel, and its PNG byte for byte.
-The file is written through OpenImageIO's ImageOutput under a temporary name and renamed into place
-once complete: PNG (8-bit RGB) a band of tiles at a time with write_scanlines (PNG is a scanline
-format, so a band is the least it can take), EXR (R, G, B, A, Z, steps) as a tiled EXR with
-write_tiles, one tile at a time. Tiles may arrive in any order (`PosterWriter.add`); a band is
-written once all its tiles are in.
+
+The checkpoint (`TileStore`) is a folder beside the output, `.NAME.DIGEST.poster`: DIGEST is a hash
+of everything the file's bytes depend on (`poster_settings`: the scene with its size and look, the
+tile, the format, the precision, shadow bundles). Each finished tile is written there as a raw .npy
+file under a temporary name and renamed, so a tile file is complete or absent; the folder also holds
+the output file while it is written, and a lock (flock, released by the kernel when the process dies)
+so that two runs never share it. The next run of the same poster resumes from it; a checkpoint of the
+same output with other settings is removed, with one line on stderr. A finished poster moves its file
+into place and removes the folder: nothing is left behind. The checkpoint takes the raw size of the
+finished tiles on disk (3 bytes a pixel for PNG, 24 for EXR), in the output's folder.
+
+The file is written through OpenImageIO's ImageOutput in the order of the tile grid, as the tiles
+arrive (`PosterWriter.add`, any order: a tile that arrives early waits in the checkpoint, not in
+memory): PNG (a scanline format) a row of tiles at a time with write_scanlines, once the row is
+complete; EXR as a tiled EXR (random-Y line order, so OpenEXR keeps nothing back) with write_tiles,
+one poster tile at a time, in file tiles of at most 128 x 128 pixels that divide the poster tile, so
+that OpenEXR compresses the file tiles of one write in parallel on its "exr_threads". The memory of
+the writer is one row of tiles for PNG and one tile for EXR, whatever the size of the poster.
+Written in grid order, a resumed poster's file is byte for byte the file of an uninterrupted run.
+
+PNG's compression (app/output/images.py PNG_ATTRIBUTES: zlib level 1, the Sub filter), measured on a
+2048 x 2048 render of the front view (llvmpipe machine, CPU-side; OpenImageIO 3.2): level 6 with
+every filter (OpenImageIO's default) 1.10 s and 3.88 MB, level 1 with every filter 0.48 s and 4.03 MB,
+level 1 with Sub 0.28 s and 4.09 MB, level 0 (stored) 0.25 s and 12.6 MB.
+
+OpenImageIO's TIFF writer (3.2) was not taken as a third format: it writes the current DateTime into
+every file (a resumed file would differ from an uninterrupted one), reports a failed Exif directory
+unless told not to write one, and keeps no custom attribute (the scene).
 """
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
+import hashlib
+import json
+import os
+import shutil
 import signal
+import sys
 import time
 from pathlib import Path
 
@@ -22,10 +54,21 @@ import OpenImageIO as oiio
 
 from app.errors import UserError
 from app.model.look import describe_look
-from app.output.atomic import AtomicFile
-from app.output.tasks import tile_pixels
-from app.output.images import ImageError, image_format
 from app.model.params import Scene
+from app.output.atomic import folder_of, write_text
+from app.output.black_view import ViewCheck
+from app.output.images import ImageError, image_format, image_spec
+from app.output.tasks import tile_pixels
+
+#: the layout of a checkpoint folder (part of its digest: a new layout never resumes an old one)
+CHECKPOINT_LAYOUT = 1
+CHECKPOINT_SUFFIX = ".poster"
+MANIFEST = "poster.json"
+LOCK = "lock"
+#: EXR file tiles: the largest side up to this that divides the poster tile's
+EXR_TILE_MAX = 128
+#: ... unless that is below this (a poster tile of 3 x a prime): then the poster tile is the file tile
+EXR_TILE_MIN = 16
 
 
 def tile_size(tile: tuple[int, int], block: int) -> tuple[int, int]:
@@ -40,105 +83,359 @@ def tile_grid(width: int, height: int, tile: tuple[int, int]) -> list[tuple[int,
             for y0 in range(0, height, th) for x0 in range(0, width, tw)]
 
 
-class PosterWriter:
-    """Streams a width x height image to `path`, tile by tile, in any order of tiles."""
+def exr_tile(tile: tuple[int, int]) -> tuple[int, int]:
+    """The EXR file's tile for poster tiles of `tile`: each side the largest divisor of the poster
+    tile's side up to EXR_TILE_MAX (a poster tile is then a whole number of file tiles, as
+    write_tiles needs), or the side itself where that divisor is below EXR_TILE_MIN."""
+    def side(n: int) -> int:
+        d = next(d for d in range(min(n, EXR_TILE_MAX), 0, -1) if n % d == 0)
+        return d if d >= min(n, EXR_TILE_MIN) else n
+    return side(tile[0]), side(tile[1])
 
-    def __init__(self, path, scene: Scene, tile: tuple[int, int], attributes: dict | None = None):
+
+def poster_settings(scene: Scene, tile: tuple[int, int], fmt: str, precision: str = "float",
+                    shadow_bundles: bool = False) -> dict:
+    """Everything a poster's tiles and file depend on: its checkpoint resumes only the same."""
+    return {"layout": CHECKPOINT_LAYOUT, "scene": json.loads(scene.to_json()), "tile": list(tile), "format": fmt,
+            "precision": precision, "shadow_bundles": bool(shadow_bundles)}
+
+
+def settings_digest(settings: dict) -> str:
+    return hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
+
+
+# -- the checkpoint --------------------------------------------------------------------------------
+class TileStore:
+    """A poster's checkpoint folder: its finished tiles (`done`, `save`, `load`), the partial output
+    file (`partial`) and its lock. `open` finds, resumes or removes earlier ones."""
+
+    def __init__(self, folder: Path, lock_fd: int, rects, fmt: str, done: set):
+        self.folder, self._lock, self.fmt = folder, lock_fd, fmt
+        self.rects = {(r[0], r[1]): tuple(r) for r in rects}
+        self.done = done
+        self.resumed = len(done)
+        self.partial = folder / f"partial.{fmt}"
+
+    @classmethod
+    def open(cls, out, settings: dict, say=None) -> "TileStore":
+        """The checkpoint of `out` for `settings`: resumed where one is left (say() tells how many tiles
+        it holds), else new; a left-over checkpoint of `out` with other settings is removed (say()
+        names it). Raises UserError when another process holds this one."""
+        out = Path(out)
+        say = say or (lambda text: None)
+        digest = settings_digest(settings)
+        parent = folder_of(out)
+        folder = parent / _checkpoint_name(out.name, digest)
+        scene = settings["scene"]
+        rects = tile_grid(scene["width"], scene["height"], tuple(settings["tile"]))
+        for other in sorted(parent.glob(f".*{CHECKPOINT_SUFFIX}")):
+            if other != folder and other.is_dir() and _output_of(other) == out.name:
+                _remove_unused(other, out, say)
+        try:
+            folder.mkdir()
+            fresh = True
+        except FileExistsError:
+            fresh = False
+        except OSError as e:
+            raise ImageError(f"cannot write {str(out)!r}: {e.strerror or e}") from None
+        lock_fd = _lock(folder)
+        if lock_fd is None:
+            raise UserError(f"another mandelbulb is rendering this poster to {str(out)!r} (its checkpoint "
+                            f"{str(folder)!r} is in use)")
+        store = cls(folder, lock_fd, rects, settings["format"], set())
+        if fresh or _read_manifest(folder).get("settings") != settings:
+            store._clear()
+            write_text(folder / MANIFEST, json.dumps({"mandelbulb_poster_checkpoint": CHECKPOINT_LAYOUT,
+                                                      "output": out.name, "digest": digest, "tiles": len(rects),
+                                                      "settings": settings}, indent=1) + "\n")
+        else:
+            store._find_tiles()
+            if store.done:
+                say(f"resuming {out} from its checkpoint {folder.name}: {len(store.done)} of {len(rects)} tiles "
+                    f"are done")
+        return store
+
+    def _find_tiles(self) -> None:
+        """The tile files that are complete and of the right shape; anything else of an earlier run
+        (temporary files, the partial output) is removed."""
+        pixel = image_spec(1, 1, self.fmt)
+        dtype, channels = (np.uint8 if self.fmt == "png" else np.float32), pixel.nchannels
+        for path in self.folder.iterdir():
+            if path.name in (MANIFEST, LOCK):
+                continue
+            rect = self._rect_of(path.name)
+            if rect is not None:
+                x0, y0, x1, y1 = rect
+                with contextlib.suppress(Exception), open(path, "rb") as f:
+                    read_header = {(1, 0): np.lib.format.read_array_header_1_0,
+                                   (2, 0): np.lib.format.read_array_header_2_0}[np.lib.format.read_magic(f)]
+                    shape, fortran, kind = read_header(f)
+                    if shape == (y1 - y0, x1 - x0, channels) and kind == np.dtype(dtype) and not fortran and \
+                            path.stat().st_size == f.tell() + int(np.prod(shape)) * kind.itemsize:
+                        self.done.add(rect)
+                        continue
+            _remove(path)
+        self.resumed = len(self.done)
+
+    def _rect_of(self, name: str):
+        stem, _, ext = name.partition(".")
+        x0, _, y0 = stem.partition("-")
+        if ext != "npy" or not (x0.isdigit() and y0.isdigit()):
+            return None
+        return self.rects.get((int(x0), int(y0)))
+
+    def _clear(self) -> None:
+        for path in self.folder.iterdir():
+            if path.name != LOCK:
+                _remove(path)
+        self.done.clear()
+        self.resumed = 0
+
+    def _tile_path(self, rect) -> Path:
+        return self.folder / f"{rect[0]}-{rect[1]}.npy"
+
+    def save(self, rect, pixels: np.ndarray) -> None:
+        """The tile into the checkpoint: written under a temporary name and renamed, complete or absent."""
+        path = self._tile_path(rect)
+        tmp = path.with_name(path.name + ".tmp")
+        try:
+            with open(tmp, "wb") as f:
+                np.save(f, pixels, allow_pickle=False)
+            os.replace(tmp, path)
+        except OSError as e:
+            _remove(tmp)
+            raise ImageError(f"cannot write the checkpoint {str(path)!r}: {e.strerror or e}") from None
+        self.done.add(tuple(rect))
+
+    def load(self, rect) -> np.ndarray:
+        return np.load(self._tile_path(rect), allow_pickle=False)
+
+    def release(self) -> None:
+        """Unlock, keeping the folder for the next run."""
+        if self._lock is not None:
+            os.close(self._lock)
+            self._lock = None
+
+    def remove(self) -> None:
+        self.release()
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+
+def _checkpoint_name(output_name: str, digest: str) -> str:
+    """`.NAME.DIGEST.poster`, NAME shortened to what the file system allows in one name."""
+    name = output_name
+    while len(os.fsencode(f".{name}.{digest}{CHECKPOINT_SUFFIX}")) > 255:
+        name = name[:-1]
+    return f".{name}.{digest}{CHECKPOINT_SUFFIX}"
+
+
+def _read_manifest(folder: Path) -> dict:
+    try:
+        data = json.loads((folder / MANIFEST).read_text())
+        return data if isinstance(data, dict) else {}
+    except (OSError, ValueError):
+        return {}
+
+
+def _output_of(folder: Path) -> str | None:
+    """The output a checkpoint folder belongs to: its manifest's, else the one its name begins with
+    (a run killed before it wrote the manifest)."""
+    output = _read_manifest(folder).get("output")
+    if isinstance(output, str):
+        return output
+    name = folder.name[1:-len(CHECKPOINT_SUFFIX)]
+    return name.rpartition(".")[0] or None
+
+
+def _remove_unused(folder: Path, out: Path, say) -> None:
+    """A checkpoint of `out` with other settings: removed unless a running process holds it."""
+    lock_fd = _lock(folder)
+    if lock_fd is None:
+        return              # another run is writing another poster to the same file: its business
+    manifest = _read_manifest(folder)
+    tiles = sum(1 for p in folder.glob("*.npy"))
+    try:
+        shutil.rmtree(folder)
+    except OSError as e:
+        raise ImageError(f"cannot remove the old checkpoint {str(folder)!r}: {e.strerror or e}") from None
+    finally:
+        os.close(lock_fd)
+    say(f"removed {folder.name}, the checkpoint of an earlier poster to {out.name} with other settings "
+        f"({tiles} of {manifest.get('tiles', '?')} tiles)")
+
+
+def _lock(folder: Path) -> int | None:
+    """An exclusive lock on the folder (the kernel drops it when the process ends, however it ends);
+    None where another process holds it."""
+    try:
+        fd = os.open(folder / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as e:
+        raise ImageError(f"cannot write the checkpoint {str(folder)!r}: {e.strerror or e}") from None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        return None
+    return fd
+
+
+def _remove(path: Path) -> None:
+    with contextlib.suppress(FileNotFoundError):
+        if path.is_dir() and not path.is_symlink():
+            shutil.rmtree(path)
+        else:
+            path.unlink()
+
+
+@contextlib.contextmanager
+def _quiet_stderr():
+    """fd 2 to /dev/null for the block: libpng prints "No IDATs written into file" on stderr itself
+    when an unfinished PNG is closed, which only an abandoned poster does."""
+    sys.stderr.flush()
+    saved, null = os.dup(2), os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(null)
+
+
+# -- the file --------------------------------------------------------------------------------------
+class PosterWriter:
+    """Streams a width x height image to `path`, tile by tile, in any order of tiles, through the
+    checkpoint `store` (by default the one `poster_settings(scene, tile, format)` names, resumed if
+    it is there: `resumed` tiles are in it already, and `done` says which)."""
+
+    def __init__(self, path, scene: Scene, tile: tuple[int, int], attributes: dict | None = None,
+                 store: TileStore | None = None):
         self.path = Path(path)
         self.fmt = image_format(self.path)
         self.width, self.height, self.tile = scene.width, scene.height, tile
-        folder = self.path.parent if str(self.path.parent) else Path(".")
+        folder = folder_of(self.path)
         if not folder.is_dir():
             raise ImageError(f"cannot write {str(self.path)!r}: folder {str(folder)!r} does not exist")
-        # the spec of app/output/images.py's frame_to_imagebuf, so that the files agree
-        if self.fmt == "png":
-            spec = oiio.ImageSpec(self.width, self.height, 3, oiio.UINT8)
-        else:
-            spec = oiio.ImageSpec(self.width, self.height, 6, oiio.FLOAT)
-            spec.channelnames = ("R", "G", "B", "A", "Z", "steps")
-            spec.alpha_channel = 3
-            spec.z_channel = 4
-            spec.attribute("compression", "zip")
-            spec.tile_width, spec.tile_height = tile
+        self.spec = image_spec(self.width, self.height, self.fmt)
+        if self.fmt == "exr":
+            self.spec.tile_width, self.spec.tile_height = exr_tile(tile)
+            self.spec.attribute("openexr:lineOrder", "randomY")
         for k, v in (attributes or {}).items():
-            spec.attribute(k, v)
-        try:
-            self.file = AtomicFile(self.path, prefix=f".{self.path.stem}.")
-        except OSError as e:
-            raise ImageError(f"cannot write {str(self.path)!r}: {e.strerror or e}")
-        self.tmp = self.file.tmp
-        self.out = oiio.ImageOutput.create(self.tmp)
-        if self.out is None or not self.out.open(self.tmp, spec):
-            self._fail()
-        self.rows = [y0 for y0 in range(0, self.height, tile[1])]
+            self.spec.attribute(k, v)
+        self.store = store if store is not None else TileStore.open(self.path, poster_settings(scene, tile, self.fmt))
+        self.rects = tile_grid(self.width, self.height, tile)
         self.columns = len(range(0, self.width, tile[0]))
-        self.pending: dict[int, dict[int, np.ndarray]] = {}   # PNG: band y0 -> x0 -> pixels
-        self.next_band = 0
+        self.written = 0          # tiles of self.rects (in grid order) in the file so far
+        self.out = None           # opened at the first write
+        try:
+            self._write_ready({})
+        except BaseException:
+            self.abort(keep_tiles=True)
+            raise
+
+    @property
+    def done(self) -> set:
+        return self.store.done
+
+    @property
+    def resumed(self) -> int:
+        return self.store.resumed
+
+    def add(self, rect, pixels: np.ndarray) -> None:
+        """A finished tile: into the checkpoint, then into the file with every tile after it that is ready."""
+        rect = tuple(rect)
+        self.store.save(rect, pixels)
+        self._write_ready({rect: pixels})
+
+    def _write_ready(self, fresh: dict) -> None:
+        """Write the tiles that are next in grid order and in the checkpoint (`fresh`: those in memory)."""
+        step = self.columns if self.fmt == "png" else 1      # PNG: a whole row of tiles at a time
+        while self.written < len(self.rects) and all(r in self.store.done
+                                                     for r in self.rects[self.written:self.written + step]):
+            group = self.rects[self.written:self.written + step]
+            if self.out is None:
+                self._open()
+            if self.fmt == "png":          # the row of tiles, one tile read at a time
+                y0, y1 = group[0][1], group[0][3]
+                row = np.empty((y1 - y0, self.width, self.spec.nchannels), np.uint8)
+                for r in group:
+                    row[:, r[0]:r[2]] = fresh[r] if r in fresh else self.store.load(r)
+                ok = self.out.write_scanlines(y0, y1, 0, row)
+            else:
+                x0, y0, x1, y1 = r = group[0]
+                ok = self.out.write_tiles(x0, x1, y0, y1, 0, 1,
+                                          np.ascontiguousarray(fresh[r] if r in fresh else self.store.load(r)))
+            if not ok:
+                self._fail()
+            self.written += step
+
+    def _open(self) -> None:
+        tmp = str(self.store.partial)
+        self.out = oiio.ImageOutput.create(tmp)
+        if self.out is None or not self.out.open(tmp, self.spec):
+            self._fail()
 
     def _fail(self):
         message = (self.out.geterror() if self.out is not None else "") or oiio.geterror()
-        self.abort()
+        self.abort(keep_tiles=True)
         raise ImageError(f"cannot write {str(self.path)!r}: {message}")
 
-    def add(self, rect, pixels: np.ndarray) -> None:
-        x0, y0, x1, y1 = rect
-        if self.fmt == "exr":
-            if not self.out.write_tiles(x0, x1, y0, y1, 0, 1, np.ascontiguousarray(pixels)):
-                self._fail()
-            return
-        self.pending.setdefault(y0, {})[x0] = pixels
-        while self.next_band < len(self.rows) and len(self.pending.get(self.rows[self.next_band], ())) == self.columns:
-            y = self.rows[self.next_band]
-            tiles = self.pending.pop(y)
-            band = np.concatenate([tiles[x] for x in sorted(tiles)], axis=1)
-            if not self.out.write_scanlines(y, y + band.shape[0], 0, np.ascontiguousarray(band)):
-                self._fail()
-            self.next_band += 1
-
     def close(self) -> Path:
-        """Finish the file and move it into place (every tile must have been added)."""
-        if self.fmt == "png" and self.next_band != len(self.rows):
-            self.abort()
-            raise ImageError(f"cannot write {str(self.path)!r}: tiles are missing")
+        """Finish the file, move it into place and remove the checkpoint (every tile must have been added)."""
+        if self.written < len(self.rects):
+            missing = len(self.rects) - len(self.store.done)
+            self.abort(keep_tiles=True)
+            raise ImageError(f"cannot write {str(self.path)!r}: {missing} tiles are missing")
+        if self.out is None:
+            self._open()
         ok = self.out.close()
-        if ok:
-            self.out = None
-        else:
+        if not ok:
             self._fail()
+        self.out = None
         try:
-            self.file.commit()
+            os.chmod(self.store.partial, 0o644)
+            os.replace(self.store.partial, self.path)
         except OSError as e:
-            self.abort()
-            raise ImageError(f"cannot write {str(self.path)!r}: {e.strerror or e}")
+            self.abort(keep_tiles=True)
+            raise ImageError(f"cannot write {str(self.path)!r}: {e.strerror or e}") from None
+        self.store.remove()
         return self.path
 
-    def abort(self) -> None:
+    def abort(self, keep_tiles: bool = False) -> None:
+        """Stop: the unfinished file is closed and removed, the checkpoint kept for the next run
+        (`keep_tiles`, where it holds any) or removed."""
         if self.out is not None:
-            try:
+            with _quiet_stderr(), contextlib.suppress(Exception):
                 self.out.close()
-            except Exception:
-                pass
             self.out = None
-        self.file.discard()
+        _remove(self.store.partial)
+        if keep_tiles and self.store.done:
+            self.store.release()
+        else:
+            self.store.remove()
 
 
 def render_poster(renderer, scene: Scene, path, tile: tuple[int, int], attributes: dict | None = None,
-                  progress=None) -> Path:
+                  progress=None, store: TileStore | None = None, check: ViewCheck | None = None) -> Path:
     """Render `scene` (its width x height is the whole image) tile by tile with `renderer` (resized to
-    each tile) into `path`; progress() after each tile."""
+    each tile) into `path`, resuming from the checkpoint (`store`, by default the scene's); progress()
+    after each tile rendered; `check` counts the lit pixels of the tiles rendered. Interrupted or
+    failed, the finished tiles stay in the checkpoint."""
     tile = tile_size(tile, scene.params.block)
-    writer = PosterWriter(path, scene, tile, attributes)
+    writer = PosterWriter(path, scene, tile, attributes, store)
     try:
         for rect in tile_grid(scene.width, scene.height, tile):
-            writer.add(rect, tile_pixels(renderer, scene, rect, writer.fmt))
-            if progress is not None:
-                progress()
+            if rect not in writer.done:
+                writer.add(rect, tile_pixels(renderer, scene, rect, writer.fmt, check))
+                if progress is not None:
+                    progress()
     except BaseException:
-        writer.abort()
+        writer.abort(keep_tiles=True)
         raise
     return writer.close()
 
 
+# -- the command -----------------------------------------------------------------------------------
 def poster_command(args, scene: Scene, out: Path, tile: tuple[int, int]) -> int:
     """`mandelbulb render` of an image larger than one tile (or with --ray): tiles in this process or
     over a Ray cluster, one progress bar, then the same report line as a plain render."""
@@ -151,15 +448,32 @@ def poster_command(args, scene: Scene, out: Path, tile: tuple[int, int]) -> int:
     rects = tile_grid(scene.width, scene.height, tile)
     attributes = {"mandelbulb:scene": scene.to_json()}
     existed = out.exists()
-    previous_sigterm = signal.signal(signal.SIGTERM, _interrupt)   # a SIGTERM removes the partial file
+    settings = poster_settings(scene, tile, image_format(out), getattr(args, "precision_used", "float"),
+                               getattr(args, "shadow_bundles", False))
+    check = ViewCheck(scene)
+    previous_sigterm = signal.signal(signal.SIGTERM, _interrupt)   # a SIGTERM keeps the finished tiles
     try:
-        device, seconds = _render_tiles(args, scene, out, tile, rects, attributes)
+        store = TileStore.open(out, settings, say=lambda text: print(f"mandelbulb: note: {text}", file=sys.stderr))
+        try:
+            device, seconds = _render_tiles(args, scene, out, tile, rects, attributes, store, check)
+        except BaseException as e:
+            if not store.done:             # failed before the first tile (no GPU, say): nothing to keep
+                store.remove()
+            elif isinstance(e, KeyboardInterrupt):
+                store.release()
+                print(f"mandelbulb: note: {len(store.done)} of {len(rects)} tiles are kept in {store.folder}; the "
+                      f"same command resumes from them", file=sys.stderr)
+            raise
     finally:
         signal.signal(signal.SIGTERM, previous_sigterm)
+    resumed = f", {store.resumed} of them from the checkpoint" if store.resumed else ""
     print(f"{'replaced' if existed else 'wrote'} {out} ({scene.width}x{scene.height} in {len(rects)} tiles of "
-          f"{tile[0]}x{tile[1]}, {scene.method}"
+          f"{tile[0]}x{tile[1]}{resumed}, {scene.method}"
           f"{f' {scene.params.block}x{scene.params.block}' if scene.method == 'accel' else ''}, shadows "
           f"{'on' if scene.shadows else 'off'}{describe_look(scene.look)}, {seconds:.2f} s on {device})")
+    warning = check.warning()        # only where this run rendered every tile (a resumed one saw only some)
+    if warning:
+        print(f"mandelbulb: warning: {warning}", file=sys.stderr)
     return 0
 
 
@@ -167,24 +481,26 @@ def _interrupt(signum, frame):
     raise KeyboardInterrupt
 
 
-def _render_tiles(args, scene, out, tile, rects, attributes) -> tuple[str, float]:
+def _render_tiles(args, scene, out, tile, rects, attributes, store, check) -> tuple[str, float]:
     """The tiles into the file, in this process or over Ray, under one progress bar; (device, seconds)."""
     from app.progress import bar as progress_bar
 
-    with progress_bar(len(rects), "poster", "tile", disable=len(rects) == 1 or None) as bar:
+    todo = [r for r in rects if r not in store.done]
+    with progress_bar(len(rects), "poster", "tile", initial=len(rects) - len(todo),
+                      disable=len(rects) == 1 or None) as bar:
         if args.ray is not None:
             from app.output.distributed import cluster, render_poster_tiles
-            writer = PosterWriter(out, scene, tile, attributes)
+            writer = PosterWriter(out, scene, tile, attributes, store)
             try:
                 with cluster(args.ray):   # the cluster's start and shutdown are not part of the poster's time
                     started = time.perf_counter()
-                    device = render_poster_tiles(scene, rects, writer, args.ray, gpu=args.gpu,
+                    device = render_poster_tiles(scene, todo, writer, args.ray, gpu=args.gpu,
                                                  gpus_per_task=args.gpus_per_task, passes=args.passes,
-                                                 progress=lambda _result: bar.update())
+                                                 progress=lambda _result: bar.update()) if todo else "?"
                     writer.close()
                     seconds = time.perf_counter() - started
             except BaseException:
-                writer.abort()
+                writer.abort(keep_tiles=True)
                 raise
         else:
             from app.gpu.context import describe, headless_context
@@ -197,7 +513,8 @@ def _render_tiles(args, scene, out, tile, rects, attributes) -> tuple[str, float
                                 precision=getattr(args, "precision_used", "float"),
                                 shadow_bundles=getattr(args, "shadow_bundles", False))
             try:
-                render_poster(renderer, scene, out, tile, attributes, progress=lambda: bar.update())
+                render_poster(renderer, scene, out, tile, attributes, progress=lambda: bar.update(), store=store,
+                              check=check)
                 device = describe(ctx)
             finally:
                 renderer.release()
