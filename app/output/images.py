@@ -18,9 +18,9 @@ from app.gpu.renderer import Frame
 from app.output.atomic import AtomicFile, atomic_path, folder_of
 
 FORMATS = {".png": "png", ".exr": "exr"}
-#: PNG's zlib level and row filter: level 1 with the Sub filter writes a 2048 x 2048 render about 4x faster
-#: than OpenImageIO's default (level 6, every filter tried per row) for about 5 % more bytes (the
-#: numbers: app/output/poster.py's docstring); the level is an attribute a caller may override
+#: PNG's zlib level and row filter: level 1 with the Sub filter only, a fast setting (OpenImageIO's
+#: default is level 6 trying every filter on every row, several times slower for a few percent fewer
+#: bytes); a caller's attributes override it
 PNG_ATTRIBUTES = {"png:compressionLevel": 1, "png:filter": 0x10}     # 0x10: PNG_FILTER_SUB
 #: the EXR's compression: lossless zip of 16 scanlines (or one tile) per chunk; OpenEXR compresses the
 #: chunks of one write on OpenImageIO's "exr_threads" (every core by default). An empty DateTime keeps

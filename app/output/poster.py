@@ -26,14 +26,12 @@ that OpenEXR compresses the file tiles of one write in parallel on its "exr_thre
 the writer is one row of tiles for PNG and one tile for EXR, whatever the size of the poster.
 Written in grid order, a resumed poster's file is byte for byte the file of an uninterrupted run.
 
-PNG's compression (app/output/images.py PNG_ATTRIBUTES: zlib level 1, the Sub filter), measured on a
-2048 x 2048 render of the front view (llvmpipe machine, CPU-side; OpenImageIO 3.2): level 6 with
-every filter (OpenImageIO's default) 1.10 s and 3.88 MB, level 1 with every filter 0.48 s and 4.03 MB,
-level 1 with Sub 0.28 s and 4.09 MB, level 0 (stored) 0.25 s and 12.6 MB.
+PNG's compression is app/output/images.py's PNG_ATTRIBUTES (a fast level), the same as a frame's, so
+that a poster's PNG is the untiled render's byte for byte.
 
-OpenImageIO's TIFF writer (3.2) was not taken as a third format: it writes the current DateTime into
-every file (a resumed file would differ from an uninterrupted one), reports a failed Exif directory
-unless told not to write one, and keeps no custom attribute (the scene).
+OpenImageIO's TIFF writer is not a third format here: it reports a failed Exif directory unless told
+to write none, and keeps no custom attribute (the scene); PNG by rows and EXR by tiles already hold
+the memory to a row of tiles.
 """
 
 from __future__ import annotations
