@@ -59,11 +59,29 @@ def test_a_ray_flight_equals_the_single_process_frames(cluster, tmp_path, capsys
     assert "rendered 1 frames" in capsys.readouterr().out and frame_bytes(tmp_path / "ray") == one
 
 
-def test_a_ray_poster_equals_the_untiled_render(cluster, tmp_path):
+def test_a_ray_poster_equals_the_untiled_render(cluster, tmp_path, capsys):
+    """Also when it resumes from a checkpoint (here: two of its six tiles, cut from the untiled render)."""
+    import numpy as np
+    from app.output.images import read_image
+    from app.output.poster import TileStore, poster_settings
+
     base = ["render", "--scene", "cave", "--width", "90", "--height", "60"]
     assert main([*base, "--out", str(tmp_path / "whole.png")]) == 0
     assert main([*base, "--tile", "30x30", "--ray", "--out", str(tmp_path / "ray.png")]) == 0
     assert (tmp_path / "ray.png").read_bytes() == (tmp_path / "whole.png").read_bytes()
+    argv = [*base, "--tile", "30x30", "--ray", "--out", str(tmp_path / "resumed.png")]
+    scene = cli.scene_from_args(cli.build_parser(argv).parse_args(argv))
+    store = TileStore.open(tmp_path / "resumed.png", poster_settings(scene, (30, 30), "png"))
+    whole = np.asarray(read_image(tmp_path / "whole.png")[0] * 255.0 + 0.5, np.uint8)
+    for x0, y0 in ((30, 0), (0, 30)):
+        store.save((x0, y0, x0 + 30, y0 + 30), whole[y0:y0 + 30, x0:x0 + 30])
+    store.release()
+    capsys.readouterr()
+    assert main(argv) == 0
+    out = capsys.readouterr()
+    assert "2 of 6 tiles are done" in out.err and "6 tiles of 30x30, 2 of them from the checkpoint" in out.out
+    assert (tmp_path / "resumed.png").read_bytes() == (tmp_path / "whole.png").read_bytes()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["ray.png", "resumed.png", "whole.png"]
 
 
 def test_a_killed_worker_loses_no_frame_and_no_tile(cluster, tmp_path):

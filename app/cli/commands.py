@@ -108,7 +108,9 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     r.add_argument("--out", help="output .png or .exr (EXR adds channels Z and steps); default SCENE.png")
     r.add_argument("--tile", default="1920x1080",
                    help="WxH: an image larger than this is a poster, rendered tile by tile into targets of this "
-                        "size and streamed to the file (default 1920x1080; rounded down to the block size)")
+                        "size and streamed to the file, its finished tiles kept beside it (.OUT.DIGEST.poster/) "
+                        "until it is done, so that the same command resumes a stopped poster (default 1920x1080; "
+                        "rounded down to the block size)")
     r.add_argument("--shadow-bundles", action="store_true",
                    help="march light 1's shadow rays in shared bundles per tile (docs/shadow-bundles.md; always in double); "
                         "where a plain shadow ray runs out of steps a bundled one may reach the surface")
