@@ -173,10 +173,11 @@ def test_an_interrupted_stress_writes_what_it_measured(tmp_path, monkeypatch, ca
         time.sleep(30)          # the handler interrupts this
 
     monkeypatch.setattr(stress_cli, "compare_over_views", terminated)
+    before = signal.getsignal(signal.SIGTERM)
     out = tmp_path / "s.json"
     assert main(["stress", "--deep-only", "--size", "12", "--out", str(out)]) == 130
     err = capsys.readouterr().err
     assert "\nmandelbulb: interrupted after 18 steps; writing what was measured\n" in err, err[-300:]
     data = json.loads(out.read_text())
     assert data["complete"] is False and len(data["deep_zoom"]) == 18 and data["accel_vs_classic"] == []
-    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
+    assert signal.getsignal(signal.SIGTERM) is before          # the handler is put back
