@@ -37,10 +37,13 @@ class ViewCheck:
 
     def add(self, frame, origin: tuple[int, int] = (0, 0)) -> None:
         hit = frame.hit
-        lit = hit & (frame.color[..., :3].max(axis=-1) >= BLACK)
         self.pixels += hit.size
+        if self.lit:
+            return                   # not black: nothing more to count
         self.hits += int(hit.sum())
-        self.lit += int(lit.sum())
+        self.lit += int((frame.color[..., :3][hit] >= BLACK).any(axis=-1).sum())
+        if self.lit:
+            return
         self.exhausted += int((hit & (frame.steps >= self.scene.params.steps)).sum())
         j, i = np.nonzero(hit)
         pick = np.linspace(0, len(j) - 1, min(len(j), SAMPLES_PER_FRAME)).astype(int)

@@ -198,7 +198,7 @@ class TileStore:
         tmp = path.with_name(path.name + ".tmp")
         try:
             with open(tmp, "wb") as f:
-                np.save(f, pixels, allow_pickle=False)
+                np.save(f, np.ascontiguousarray(pixels), allow_pickle=False)
             os.replace(tmp, path)
         except OSError as e:
             _remove(tmp)
