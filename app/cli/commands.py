@@ -26,6 +26,7 @@ class _Parser(argparse.ArgumentParser):
 def cmd_render(args) -> int:
     from app.gpu.antialias import render_image
     from app.gpu.context import describe, headless_context
+    from app.output.black_view import black_view_warning
     from app.output.images import check_output, write_frame
     from app.gpu.precision_choice import choose_precision, precision_message
     from app.gpu.renderer import Renderer
@@ -60,6 +61,9 @@ def cmd_render(args) -> int:
     print(f"{'replaced' if existed else 'wrote'} {out} ({scene.width}x{scene.height}, {scene.method}"
           f"{f' {scene.params.block}x{scene.params.block}' if scene.method == 'accel' else ''}, shadows "
           f"{'on' if scene.shadows else 'off'}{describe_look(scene.look)}, {seconds:.2f} s on {describe(ctx)})")
+    warning = black_view_warning(scene, frame)      # from the frame read back anyway: a few DEs on the CPU
+    if warning:
+        print(f"mandelbulb: warning: {warning}", file=sys.stderr)
     return 0
 
 
@@ -103,7 +107,9 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     r.add_argument("--out", help="output .png or .exr (EXR adds channels Z and steps); default SCENE.png")
     r.add_argument("--tile", default="1920x1080",
                    help="WxH: an image larger than this is a poster, rendered tile by tile into targets of this "
-                        "size and streamed to the file (default 1920x1080; rounded down to the block size)")
+                        "size and streamed to the file, its finished tiles kept beside it (.OUT.DIGEST.poster/) "
+                        "until it is done, so that the same command resumes a stopped poster (default 1920x1080; "
+                        "rounded down to the block size)")
     add_ray_argument(r, "poster's tiles")
     r.set_defaults(func=cmd_render)
     s = sub.add_parser("shaders", help="show the shipped shaders' folder, or copy them to edit live",
