@@ -10,7 +10,7 @@ import numpy as np
 from app.gpu.antialias import render_image
 from app.model.params import Scene
 from app.output.frame_writer import write_frame_file
-from app.output.images import file_pixels, frame_to_imagebuf
+from app.output.images import file_pixels
 
 
 def frame_attributes(scene: Scene) -> dict:
@@ -30,7 +30,7 @@ def render_frame(renderer, scene: Scene, out: Path) -> bool:
 
 def frame_rgb8(renderer, scene: Scene) -> np.ndarray:
     """Render one frame and return its (H, W, 3) uint8 RGB, the pixels of its PNG (a video's frame)."""
-    return frame_to_imagebuf(render_image(renderer, scene), "png").get_pixels(oiio.UINT8)
+    return file_pixels(render_image(renderer, scene), "png")
 
 
 def tile_pixels(renderer, scene: Scene, rect, fmt: str, check=None) -> np.ndarray:
