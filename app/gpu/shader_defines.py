@@ -108,6 +108,8 @@ SHADER_DEFINES = (
     ShaderDefine("AO_ZERO_AT_MAX_STEPS", "`ao_steps.glsl`",
                  "the AO term is 0 for a view ray that used every step, so pass 3 skips such a pixel's normal "
                  "and shadow (the black-pixel skip)"),
+    ShaderDefine("BULB_POWER_BITS", "`fractals/bulb_power.glsl`",
+                 "defines the power's bit macros once where the file is included once per precision"),
     ShaderDefine("PRECISION_GLSL", "`precision.glsl`", "its include guard"),
     ShaderDefine("SHADOW_HINT_GLSL", "`shadow_hint.glsl`", "its include guard"),
 )
