@@ -1,5 +1,6 @@
 """Shared fixtures: one headless GL context for the whole run (EGL, llvmpipe on CI), checked for
-GL errors around every test that uses it; the --regen-golden flag; seeded randomness."""
+GL errors around every test that uses it; the --regen-golden flag; seeded randomness. Helpers that
+tests import are in tests/helpers.py."""
 
 from __future__ import annotations
 
@@ -9,8 +10,6 @@ import numpy as np
 import pytest
 
 from app.gpu.context import headless_context
-from app.model.params import RenderParams, Scene, load_scene
-from app.gpu.renderer import Renderer
 from app.gpu.shaders import SHADER_DIR
 
 
@@ -50,23 +49,3 @@ def rng():
 def _raise_on_numpy_errors():
     with np.errstate(all="raise"):
         yield
-
-
-def small_scene(name="front", size=(48, 48), **overrides) -> Scene:
-    """A built-in scene at test size, with overrides for method, shadows and parameters."""
-    scene = load_scene(name)
-    params = {f: getattr(scene.params, f) for f in RenderParams.__dataclass_fields__}
-    params.update({k: overrides.pop(k) for k in list(overrides) if k in params})
-    camera = overrides.pop("camera", scene.camera)
-    return Scene(name=scene.name, camera=camera, lights=scene.lights, params=RenderParams(**params),
-                 method=overrides.pop("method", scene.method), shadows=overrides.pop("shadows", scene.shadows),
-                 width=size[0], height=size[1], fractal=scene.fractal)
-
-
-def render(ctx, scene: Scene, **kwargs):
-    r = Renderer(ctx, scene.width, scene.height, **kwargs)
-    try:
-        r.render(scene)
-        return r.read()
-    finally:
-        r.release()

@@ -14,7 +14,7 @@ from app.gpu.renderer import Renderer
 from app.model import camera as cam
 from app.model.params import load_scene
 from app.reference.de import de as de_float64
-from conftest import render, small_scene
+from helpers import render, small_scene
 
 
 def under_front_lights(scene):

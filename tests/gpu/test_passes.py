@@ -11,7 +11,7 @@ from app.gpu.de_probe import gpu_de
 from app.model.params import RenderParams
 from app.reference.precision import march_float64
 from app.gpu.renderer import de_defines
-from conftest import render, small_scene
+from helpers import render, small_scene
 
 
 @pytest.mark.parametrize("scene,method,shadows", [("front", "classic", True), ("broccolis", "accel", True),

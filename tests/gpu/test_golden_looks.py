@@ -12,7 +12,7 @@ import pytest
 from app.gpu.antialias import render_image
 from app.model.look import LOOKS
 from app.gpu.renderer import Renderer
-from conftest import small_scene
+from helpers import small_scene
 from test_golden import check_golden
 
 CASES = [(scene, 1) for scene in ("front", "broccolis", "cave", "back")] + [("front", 4)]

@@ -30,9 +30,9 @@ from app.reference.precision import march_rays
 from app.gpu.renderer import Renderer
 from app.view.bindings import POLL_INTERVAL_S, bindings_markdown
 from app.view.viewer import Viewer
+from helpers import ROOT
 
 SIZE = 64
-ROOT = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="module")

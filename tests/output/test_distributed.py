@@ -18,8 +18,8 @@ from app.output.animate import frame_name
 from app.cli import main
 from app.model.look import THESIS
 from app.output.path import Flight, load_path
+from helpers import ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="module")

@@ -18,8 +18,8 @@ from app.output.animate import frame_name
 from app.cli import main
 from app.output.images import read_image
 from app.output.path import Flight, load_path
+from helpers import ROOT
 
-ROOT = Path(__file__).resolve().parent.parent
 
 
 def write_path(folder: Path, seconds: float = 1.0, size=(32, 32), **extra) -> Path:

@@ -22,7 +22,7 @@ from app.reference.de import BOUND_MARGIN, FAR_RADIUS_MIN_FACTOR, far_radius, ra
 from app.output.images import read_image
 from app.model.params import Camera, RenderParams, Scene, bound_radius, load_scene
 from app.reference.march import mask_disagreement, reference_frame, reference_march
-from conftest import render
+from helpers import render
 
 SIZE = 48
 #: at most this % of the compared pixels may differ between the GPU's hit mask and the reference's:

@@ -8,7 +8,7 @@ import pytest
 from app.gpu.options import OPTION_NAMES, RenderOptions
 from app.gpu.pass_programs import ProgramKey, pass_builds
 from app.gpu.renderer import Renderer
-from conftest import small_scene
+from helpers import small_scene
 
 
 def test_options_are_values():

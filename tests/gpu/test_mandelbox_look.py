@@ -8,7 +8,7 @@ import numpy as np
 from app.model import camera as cam
 from app.reference import mandelbox
 from app.model.look import LOOKS, THESIS
-from conftest import render, small_scene
+from helpers import render, small_scene
 
 
 def box_trap_albedo(p, iterations=10):

@@ -15,7 +15,7 @@ from app.model.look import LOOKS, Look
 from app.measure.metrics import flip, hit_mask_disagreement
 from app.output.poster import render_poster
 from app.gpu.renderer import Renderer
-from conftest import render, small_scene
+from helpers import linear_to_srgb, render, small_scene
 
 
 def with_look(scene, **kw):
@@ -25,11 +25,6 @@ def with_look(scene, **kw):
 def srgb_to_linear(c):
     c = np.clip(c, 0.0, 1.0)
     return np.where(c >= 0.04045, ((c + 0.055) / 1.055) ** 2.4, c / 12.92)
-
-
-def linear_to_srgb(c):
-    c = np.clip(c, 0.0, 1.0)
-    return np.where(c >= 0.0031308, 1.055 * c ** (1 / 2.4) - 0.055, 12.92 * c)
 
 
 @pytest.mark.parametrize("n", [4, 9, 16, 12, 7])

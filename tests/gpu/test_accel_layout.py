@@ -6,7 +6,7 @@ import pytest
 from app.gpu.renderer import Renderer, accel_dtype
 from app.reference.riding import ring_count
 from app.gpu.shaders import load
-from conftest import small_scene
+from helpers import small_scene
 
 PROBE = """#version 430
 layout(local_size_x = 1) in;

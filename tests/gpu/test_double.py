@@ -19,7 +19,7 @@ from app.view.navigation import MIN_DE, Navigator
 from app.model.params import RenderParams, load_scene
 from app.gpu.renderer import Renderer
 
-from test_cli import run_cli
+from helpers import run_cli
 
 SIZE = 48
 

@@ -16,7 +16,7 @@ from app.model.params import Camera
 from app.model.look import LOOKS
 from app.output.images import frame_to_imagebuf
 
-from conftest import small_scene
+from helpers import small_scene
 
 
 def scenes(samples: int, n: int = 5):

@@ -105,7 +105,7 @@ def test_double_refuses_the_mandelbox_and_trig(ctx):
 
 def test_render_refuses_the_mandelbox_in_double_and_keeps_auto_in_float(tmp_path):
     """One line and exit status 2 for `--precision double` on the box; `auto` renders it in float."""
-    from test_cli import run_cli
+    from helpers import run_cli
     r = run_cli("render", "--scene", "box", "--width", "15", "--height", "15", "--precision", "double",
                 "--out", str(tmp_path / "box.png"))
     assert r.returncode == 2 and r.stderr.strip().count("\n") == 0

@@ -1,24 +1,13 @@
 """`mandelbulb render`: files written as promised; bad input is one line and exit status 2."""
 
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from app.cli import main
 from app.output.images import read_image
+from helpers import run_cli
 
-ROOT = Path(__file__).resolve().parent.parent
-
-
-def run_cli(*args, cwd=None):
-    """The real console entry point in a subprocess: what a user sees, tracebacks included."""
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    return subprocess.run([sys.executable, "-m", "app", *args], capture_output=True, text=True,
-                          cwd=cwd or ROOT, env=env, timeout=300)
 
 
 def test_render_png_and_exr(tmp_path):

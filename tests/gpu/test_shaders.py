@@ -7,7 +7,7 @@ import pytest
 
 from app.gpu.renderer import Renderer
 from app.gpu.shaders import ShaderError, load
-from conftest import small_scene
+from helpers import small_scene
 
 
 def test_includes_nest_and_record_files():

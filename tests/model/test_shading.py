@@ -18,7 +18,7 @@ from app.model import camera as cam
 from app.reference import de as cpu_de
 from app.cli import main
 from app.model.params import ParameterError, scene_from_dict
-from conftest import render, small_scene
+from helpers import ROOT, render, small_scene
 
 
 def scene(name, size, **kw):
@@ -205,7 +205,7 @@ def test_render_flags_reach_the_scene(tmp_path):
 
 
 # -- the thesis look, one flag away --------------------------------------------------------------
-THESIS_GOLDEN = Path(__file__).resolve().parent.parent / "captures" / "golden" / "thesis"
+THESIS_GOLDEN = ROOT / "captures" / "golden" / "thesis"
 
 
 @pytest.mark.parametrize("name", ["front", "broccolis", "cave", "back"])
@@ -217,7 +217,7 @@ def test_thesis_look_is_one_flag_away(ctx, request, name, method):
     as background blue there (rays out of steps), where the default draws dark bulb."""
     import OpenImageIO as oiio
     from app.output.images import write_frame
-    from test_golden import FAIL_PERCENT, FAIL_THRESHOLD
+    from helpers import FAIL_PERCENT, FAIL_THRESHOLD
 
     frame = render(ctx, scene(name, (64, 64), method=method[:-1] if method != "classic" else method,
                               block=3, shadows=True, exhausted="miss"))

@@ -6,6 +6,7 @@ import pytest
 
 from app.model.params import PARAMETERS, SCENE_DIR, Camera, ParameterError, RenderParams, Scene, builtin_scenes, \
     load_scene, scene_from_dict
+from helpers import ROOT
 
 
 def test_thesis_defaults():
@@ -53,7 +54,7 @@ def test_bad_scenes():
 
 
 # -- parameters declared once (issue 11) -----------------------------------------------------------
-FULL_SCENES = Path(__file__).parent / "data" / "scenes-full"
+FULL_SCENES = ROOT / "tests" / "data" / "scenes-full"
 
 
 def test_render_params_are_the_parameter_table():

@@ -18,8 +18,7 @@ from app.output.images import read_image
 from app.model.look import LOOKS, THESIS, Look, look_from_json
 from app.model.params import ParameterError, load_scene, scene_from_dict
 from app.gpu.renderer import Renderer
-from conftest import render, small_scene
-from test_antialias import linear_to_srgb
+from helpers import ROOT, linear_to_srgb, render, small_scene
 
 
 def looked(scene, **kw):
@@ -179,7 +178,7 @@ def test_every_look_flag_is_in_the_readme():
     import argparse
     from pathlib import Path
     from app.model.look import add_look_arguments
-    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    readme = (ROOT / "README.md").read_text()
     p = argparse.ArgumentParser()
     add_look_arguments(p)
     flags = [s for a in p._actions for s in a.option_strings if s.startswith("--") and s != "--help"]

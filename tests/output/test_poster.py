@@ -18,7 +18,7 @@ from app.cli import main
 from app.output.images import read_image, write_frame
 from app.output.poster import PosterWriter, TileStore, exr_tile, poster_settings, render_poster, tile_grid, tile_size
 from app.gpu.renderer import Renderer
-from conftest import small_scene
+from helpers import ROOT, small_scene
 
 
 @pytest.mark.parametrize("method,block", [("accel", 3), ("accel", 5), ("classic", 3)])
@@ -105,7 +105,6 @@ def test_render_command_makes_a_poster_beyond_one_tile(tmp_path, capsys):
 
 
 # -- crashes and checkpoints ------------------------------------------------------------------------
-ROOT = Path(__file__).resolve().parent.parent
 #: 16 tiles of 60 x 60 at 16 samples: about 0.2 s a tile on llvmpipe, time to stop it half-way
 SLOW = ["render", "--width", "240", "--height", "240", "--tile", "60x60", "--samples", "16"]
 

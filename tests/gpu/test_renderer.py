@@ -6,7 +6,7 @@ import pytest
 from app.model.camera import pixel_directions
 from app.reference.de import de, march
 from app.model.params import builtin_scenes
-from conftest import render, small_scene
+from helpers import render, small_scene
 
 SCENES = ("front", "broccolis", "cave", "back")
 METHODS = (("classic", 3), ("accel", 3), ("accel", 5))

@@ -13,19 +13,16 @@ Regenerate with `python -m pytest --regen-golden` (only then are files in captur
 On failure, tests/_failures/ gets NAME.actual.png, NAME.expected.png and NAME.diff.png (x8).
 """
 
-from pathlib import Path
 
 import numpy as np
 import OpenImageIO as oiio
 import pytest
 
 from app.output.images import write_frame
-from conftest import render, small_scene
+from helpers import FAIL_PERCENT, FAIL_THRESHOLD, ROOT, render, small_scene
 
-GOLDEN = Path(__file__).resolve().parent.parent / "captures" / "golden"
-FAILURES = Path(__file__).resolve().parent / "_failures"
-FAIL_THRESHOLD = 4 / 255
-FAIL_PERCENT = 1.0
+GOLDEN = ROOT / "captures" / "golden"
+FAILURES = ROOT / "tests" / "_failures"
 CASES = [(scene, method, block, shadows)
          for scene in ("front", "broccolis", "cave", "back", "box")
          for method, block in (("classic", 3), ("accel", 3), ("accel", 5))

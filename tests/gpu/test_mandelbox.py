@@ -14,7 +14,7 @@ from app.gpu.shaders import load
 from app.model import camera as cam
 from app.reference import mandelbox
 from app.model.params import ParameterError, RenderParams, load_scene, scene_from_dict
-from conftest import render, small_scene
+from helpers import render, small_scene
 
 
 @pytest.mark.parametrize("iterations", [1, 4, 10, 16])
