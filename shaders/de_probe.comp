@@ -1,6 +1,6 @@
 #version 430
 // DE at arbitrary points, exactly as the render passes evaluate it: for tests that compare the
-// shader's DE with app/model/de.py, and for callers that want the GPU's own value at one point.
+// shader's DE with app/reference/de.py, and for callers that want the GPU's own value at one point.
 
 layout(local_size_x = 64) in;
 

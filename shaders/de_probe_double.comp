@@ -1,6 +1,6 @@
 #version 430
 // The double build's DE (PRECISION_DOUBLE) at arbitrary double points, exactly as its render passes
-// evaluate it: for tests against app/model/de.py in extended precision.
+// evaluate it: for tests against app/reference/de.py in extended precision.
 
 layout(local_size_x = 64) in;
 

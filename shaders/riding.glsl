@@ -1,4 +1,4 @@
-// The riding test (thesis chapter 4, derived anew in app/gpu/riding.py, which mirrors this file).
+// The riding test (thesis chapter 4, derived anew in app/reference/riding.py, which mirrors this file).
 // The primary ray is the axis; ball j has centre t_j on it and radius r_j = DE there.
 // A secondary ray at angle theta from the axis is the line h = x tan(theta) in its meridian plane.
 

@@ -1,5 +1,5 @@
 // The Mandelbox (Tom Lowe, 2010) of scale 2: z -> 2 sphereFold(boxFold(z)) + c, the box fold at 1,
-// the sphere fold of minimum radius 0.5 and fixed radius 1; app/model/mandelbox.py mirrors this
+// the sphere fold of minimum radius 0.5 and fixed radius 1; app/reference/mandelbox.py mirrors this
 // file (and says why the set lies in the ball of uBoundRadius).
 // Provides (the contract of shaders/fractal.glsl): float DE(vec3 pos), the usual Mandelbox
 // estimate (after Rrrola: the running derivative in w), bool inFarField(vec3 pos), uBoundRadius.

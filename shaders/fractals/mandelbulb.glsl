@@ -1,5 +1,5 @@
 // The power-p Mandelbulb distance estimator: Listing 2.1 of the thesis (after Christensen),
-// with its failure modes fixed at the source (see app/model/de.py, which mirrors this file).
+// with its failure modes fixed at the source (see app/reference/de.py, which mirrors this file).
 // Provides (the contract of shaders/fractal.glsl): real DE(real3 pos), a lower bound on the distance
 // from pos to the bulb (world units), bool inFarField(real3 pos), uBoundRadius.
 // Counts evaluations into gDEEvaluations and iterations into gDEIterations when
@@ -33,7 +33,7 @@ const int bulbIterations = ITERATIONS;
 uniform int   uIterations;   // FRACTAL_MAX_ITERATIONS
 #define bulbIterations uIterations
 #endif
-uniform float uEscapeRadius; // the bailout, raised to uFarRadius and capped at 10^(18/p) (app/model/de.py radii)
+uniform float uEscapeRadius; // the bailout, raised to uFarRadius and capped at 10^(18/p) (app/reference/de.py radii)
 // R = 2^(1/(p-1)), the far radius the bailout clamped to [1.5 R, 2 R] (docs/de-far-field.md): far
 // away, 0.5 log(r) r / dr over-estimates (0.5 |p| log |p| with no iteration at all)
 #include "fractals/far_field.glsl"
