@@ -1,6 +1,6 @@
 """The GPU's SM clock as nvidia-smi reports it, read after every timed configuration: an idle H100
 drops to 375-450 MHz from 1980 MHz and takes a few tenths of a second of work to come back
-(bench/results/h100-2026-12-15/alternate.md), so a time is read together with the clock it ran at,
+(bench/results/2026-12-15-h100-3/alternate.md), so a time is read together with the clock it ran at,
 and app/gpu/frame_timing.py times a configuration again when the clock was low."""
 
 from __future__ import annotations

@@ -63,7 +63,7 @@ def time_frames(ctx, renderer, scene: Scene, frames: int, warmup: int, warmup_s:
     """_time_once, with the SM clock read after the frames (`sm_clock_mhz`, `sm_clock_max_mhz`, where
     nvidia-smi reports them): below CLOCK_FRACTION of the maximum, the configuration is warmed up for
     twice as long and timed again (`clock_attempts`). warmup_s = 0 times it once, whatever the clock
-    (bench/alternate.py times cold clocks on purpose)."""
+    (to time a cold clock on purpose)."""
     seconds = warmup_s
     for attempt in range(1, CLOCK_ATTEMPTS + 1):
         result = _time_once(ctx, renderer, scene, frames, warmup, seconds)

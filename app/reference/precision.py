@@ -23,7 +23,7 @@ about 13,000x from the front view (nearest surface 1.85 away); at 7680 x 4320 th
 (about 3,000x). A GPU whose built-ins are less exact reaches it sooner: on Mesa's llvmpipe the
 DE is only good to about 1e-5 and the measured depth noise is about 1e-4 world units, so at
 960 x 960 views nearer than about 0.2 already have half-pixel depth noise. `measure_depth_noise`
-measures n for the GPU at hand, and `mandelbulb stress` reports the resulting zoom limit.
+(app/measure/depth_noise.py) measures n for the GPU at hand, and `mandelbulb stress` reports the resulting zoom limit.
 """
 
 from __future__ import annotations

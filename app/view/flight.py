@@ -20,7 +20,7 @@ scale the next SETTLE_FRAMES measurements, which may still be of the old size, a
 `Flight` holds the controller and a second `Renderer` for the reduced size (the first renderer,
 the caller's, stays at full size: its image is the one that captures read and that the view
 refines to), and `Upscaler` draws either image over a framebuffer of any size. The viewer and the
-headless flight benchmark (bench/flight.py) both fly through `Flight.render_moving`.
+headless flight benchmark (app/measure/bench/flight.py, the `flight` suite) both fly through `Flight.render_moving`.
 """
 
 from __future__ import annotations
