@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from app.cli.commands import build_parser
-from app.docsite import reference, results
+from app.docsite import readme, reference, results
 from app.errors import UserError
 from app.model.params import builtin_scenes, parameter_table_markdown
 from app.view.bindings import bindings_markdown
@@ -63,7 +63,21 @@ def test_readme_commands_table_is_the_parsers():
 
 
 def test_readme_controls_are_the_bindings():
-    assert bindings_markdown() in README
+    table = _between(README, "<!-- controls:begin -->\n", "\n<!-- controls:end -->")
+    assert table == bindings_markdown()
+
+
+def test_readme_generated_sections_are_current():
+    """`python -m app.docsite.readme` would change nothing: every marked table is what the code makes."""
+    assert readme.sections(README) == ["commands", "parameters", "controls", "performance"]
+    assert readme.regenerate(README) == README
+
+
+def test_readme_regeneration_replaces_a_stale_table():
+    stale = README.replace("| `h` | shadows |", "| `shift+h` | shadow-bundles | gone |\n| `h` | shadows |")
+    assert stale != README and readme.regenerate(stale) == README
+    with pytest.raises(ValueError, match="nosuch"):
+        readme.regenerate("<!-- nosuch:begin -->\nx\n<!-- nosuch:end -->")
 
 
 def test_readme_performance_table_is_the_stored_result():
