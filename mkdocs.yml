@@ -50,9 +50,6 @@ nav:
       - Stills, antialiasing, the look: stills.md
       - AO, exhausted rays, refined hits: ao.md
       - Shadow bundles: shadow-bundles.md
-      - Shadow rays riding from the light: shadow-riding.md
-      - Over-relaxed shadow rays: shadow-relaxation.md
-      - The march's step rules: march-variants.md
       - Shader defines: shader-defines.md
       - What the GPU measurements explain: rendering/measurements.md
   - Benchmarks: benchmarks.md
