@@ -215,6 +215,23 @@ def test_every_page_marker_is_known():
             assert name in reference.GENERATED, (page, name)
 
 
+def test_benchmarks_page_has_a_section_per_suite_and_a_row_per_target():
+    from app.measure.bench.suites import SUITES
+    from app.measure.bench.targets import TARGETS
+    page = (DOCS / "benchmarks.md").read_text()
+    assert "<!-- generated: suites -->" in page and "<!-- generated: targets -->" in page
+    text = reference.suites_markdown()
+    assert re.findall(r"^### `([^`]+)`$", text, re.M) == list(SUITES)
+    for suite in SUITES.values():
+        section = text.split(f"### `{suite.name}`\n")[1].split("\n### ")[0]
+        assert f"    mandelbulb bench --suite {suite.name}\n" in section
+        assert [m.name for m in suite.measurements] == re.findall(r"^\| `([^`]+)` \|", section, re.M)
+    rows = reference.targets_markdown().splitlines()[2:]
+    assert len(rows) == len(TARGETS)
+    for row, target in zip(rows, TARGETS):
+        assert row.startswith(f"| {target.text} |") and f"`{target.suite}`: `{target.measurement}`" in row
+
+
 def test_package_layout_lists_every_module_with_what_it_does():
     text = reference.layout_markdown()
     for path in (ROOT / "app").rglob("*.py"):

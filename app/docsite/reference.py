@@ -1,6 +1,6 @@
 """Reference pages from the code's own tables: every command and flag (the CLI's argparse parser), the
-parameter table, the built-in scenes, the viewer's controls, the package layout (module docstrings)
-and the dependencies' licences."""
+parameter table, the built-in scenes, the viewer's controls, the benchmark suites and targets, the
+package layout (module docstrings) and the dependencies' licences."""
 
 from __future__ import annotations
 
@@ -106,6 +106,46 @@ def scenes_markdown() -> str:
 def controls_markdown() -> str:
     from app.view.bindings import bindings_markdown
     return bindings_markdown()
+
+
+# -- the benchmark suites and targets ---------------------------------------------------------------
+
+
+
+def suites_markdown() -> str:
+    """A section per suite of app/measure/bench/suites.py: what it measures, the command that runs it,
+    its measurements with their time caps, and the bench flags of those that are bench tables (at the
+    first suite that has each)."""
+    import shlex
+    from app.measure.bench.suites import SUITES
+    lines, shown = [], set()
+    for suite in SUITES.values():
+        lines += [f"### `{suite.name}`", "", f"Measures {_cell(suite.what)}.", "",
+                  f"    mandelbulb bench --suite {suite.name}", ""]
+        if suite.budget_s is not None:
+            lines += [f"At most {suite.budget_s:.0f} s in all, in this order: a measurement whose cap would pass "
+                      "that gets what is left, and one with nothing left is not run.", ""]
+        lines += ["| measurement | what it measures | time cap |", "|---|---|---|"]
+        for m in suite.measurements:
+            same = "" if m.needs_gpu else " (a count or an image's error: the same on any GPU, llvmpipe measures it)"
+            lines.append(f"| `{m.name}` | {_cell(m.what)}{same} | {m.cap_s:.0f} s |")
+        tables = [m for m in suite.measurements if m.kind in ("table", "sweep") and m.name not in shown]
+        shown.update(m.name for m in tables)
+        if tables:
+            lines += ["", "As `mandelbulb bench` runs (each with `--out` in the results folder):", ""]
+            lines += [f"- `{m.name}`: `mandelbulb bench {shlex.join(m.bench_argv())}`" for m in tables]
+        lines.append("")
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def targets_markdown() -> str:
+    """The targets of app/measure/bench/targets.py: what each asks, its bound, the suite and measurement
+    that measure it, and where it was set."""
+    from app.measure.bench.targets import TARGETS, bound_text
+    rows = ["| target | bound | suite: measurement | set by |", "|---|---|---|---|"]
+    for t in TARGETS:
+        rows.append(f"| {_cell(t.text)} | {_cell(bound_text(t))} | `{t.suite}`: `{t.measurement}` | {t.source} |")
+    return "\n".join(rows)
 
 
 # -- the package layout ---------------------------------------------------------------------------
@@ -230,4 +270,6 @@ GENERATED = {
     "package-layout": layout_markdown,
     "licences": licences_markdown,
     "licence-text": licence_text,
+    "suites": suites_markdown,
+    "targets": targets_markdown,
 }

@@ -234,6 +234,11 @@ def _number(target: Target, value: float) -> str:
     return f"{'at least ' if isinstance(value, AtLeast) else ''}{value * scale:{fmt}} {unit}"
 
 
+def bound_text(target: Target) -> str:
+    """The bound as the check prints it: `<= 2.000 ms`."""
+    return f"{target.comparison} {_number(target, target.bound)}"
+
+
 def describe(target: Target, result: dict) -> tuple[str, str]:
     """(what was measured, the verdict: met, missed by how far, or not measured)."""
     if result["value"] is None:
@@ -264,6 +269,6 @@ def check(folder: Path) -> str:
              "| target | bound | source | suite: measurement | measured | verdict |", "|---|---|---|---|---|---|"]
     for t in TARGETS:
         measured, verdict = describe(t, evaluate(t, folder))
-        lines.append(f"| {t.text} | {t.comparison} {_number(t, t.bound)} | {t.source} | {t.suite}: {t.measurement} "
+        lines.append(f"| {t.text} | {bound_text(t)} | {t.source} | {t.suite}: {t.measurement} "
                      f"| {measured} | {verdict} |")
     return "\n".join(lines)
