@@ -1,6 +1,6 @@
-"""`mandelbulb stress`: numerical stability over extreme cameras, parameters and image sizes (the
-cases and checks: app/measure/stress.py; the walk, the views and the zoom limit:
-app/measure/stress_walk.py); JSON of every result, the failures on stdout."""
+"""`mandelbulb stress`: numerical stability over extreme cameras, parameters and image sizes.
+The cases and checks are app/measure/stress.py's; the walk, the views and the zoom limit
+app/measure/stress_walk.py's. It writes JSON of every result and prints the failures."""
 
 from __future__ import annotations
 
