@@ -279,6 +279,87 @@ def test_changelog_keeps_a_changelog_shape():
         assert (ROOT / target).exists(), target
 
 
+# -- nothing removed comes back ----------------------------------------------------------------------
+
+#: what was removed (docs/what-we-tried.md says why): flags, keys, defines, options, files and pages
+REMOVED_NAMES = (
+    # relaxed step rules for the view rays (Keinert, Ban and Valasek)
+    "--relaxation", "MARCH_RELAXATION", "march_relaxed.glsl", "march_relaxation", "march-variants.md",
+    # shadow rays riding from the light
+    "accelerate_shadows", "SHADOW_ACCELERATED", "SHADOW_BLOCK_SIZE", "shadow_accel.comp", "shadow_data.glsl",
+    "shadow_riding", "shadow-riding.md",
+    # over-relaxed shadow rays
+    "--shadow-omega", "SHADOW_OMEGA", "shadow_omega", "shadow-relaxation.md",
+    # shadow bundles in float builds (double builds march them always)
+    "--shadow-bundles", "shift+h",
+    # the double build's measurement defines
+    "FLOAT_RAY_PARAMETER", "FLOAT_LOG", "FLOAT_NORMAL_OFFSET", "FLOAT_SHADOW_ORIGIN",
+    # bench options and the suite that went with them
+    "--shadow-rays", "--suite shadow-rays", "--refill-model",
+)
+
+#: the bench/ scripts that the suites replaced, deleted (git history keeps each)
+DELETED_SCRIPTS = (
+    "alternate.py", "animate_scaling.py", "antialias_error.py", "ao_summary.py", "ao_table.py", "bundles_diff.py",
+    "bundles_gpu.py", "de_accuracy.py", "de_per_pixel.py", "double_choices.py", "double_compile.py",
+    "double_gpu.py", "double_limit.py", "first_figure.py", "flight.py", "gpu_steps.sh", "iteration_counts.py",
+    "lockstep_counts.py", "march_variants.py", "pack_ray_for_device.sh", "peak_memory.py", "riding_factor.py",
+    "run_animate_gpu.sh", "run_ao_gpu.sh", "run_double_gpu.sh", "run_flight_gpu.sh", "run_gpu.sh",
+    "run_gpu_final.sh", "run_gpu_quick.sh", "run_gpu_rest.sh", "run_gpu_session.sh", "run_gpu_session3.sh",
+    "run_gpu_tables.sh", "run_gpu_tables2.sh", "run_march_gpu.sh", "run_stills_gpu.sh", "shadow_rays_counts.py",
+    "specialisation.py", "stills.py", "targets.py",
+)
+
+#: how a derivation may still name the script that made its numbers
+HISTORY = re.compile(r"made\s+by\s+bench/[\w.]+,\s+in\s+git\s+history\s+at\s+ad7c9b1")
+
+
+def _current_texts() -> dict[str, str]:
+    """Every file that describes the code as it is now: the README, the docs but the page on what was
+    removed, mkdocs.yml, the package and the shaders; CHANGELOG.md keeps the names of their time."""
+    paths = [ROOT / "README.md", ROOT / "mkdocs.yml",
+             *(p for p in DOCS.rglob("*.md") if p.name != "what-we-tried.md"),
+             *(ROOT / "app").rglob("*.py"),
+             *(p for p in (ROOT / "shaders").rglob("*") if p.suffix in (".glsl", ".comp", ".frag", ".vert"))]
+    return {p.relative_to(ROOT).as_posix(): HISTORY.sub("", p.read_text()) for p in paths}
+
+
+def _mentions(text: str, names) -> set[str]:
+    return {n for n in names if re.search(rf"(?<![\w/.-]){re.escape(n)}(?![\w-])", text)}
+
+
+def test_no_removed_name_comes_back():
+    scripts = [f"bench/{name}" for name in DELETED_SCRIPTS]
+    found = {path: sorted(_mentions(text, REMOVED_NAMES + tuple(scripts)))
+             for path, text in _current_texts().items()}
+    assert {path: names for path, names in found.items() if names} == {}
+
+
+def test_the_removed_names_check_finds_them():
+    assert _mentions("run `mandelbulb bench --relaxation ban`", REMOVED_NAMES) == {"--relaxation"}
+    assert _mentions("`shift+h` toggles", REMOVED_NAMES) == {"shift+h"}
+    assert _mentions("see bench/ao_table.py", ["bench/ao_table.py"]) == {"bench/ao_table.py"}
+    assert not _mentions("app/measure/bench/targets.py", ["bench/targets.py"])
+    assert not _mentions("SHADOW_BUNDLES, shadow_bundle_data.glsl, tests/test_shadow_bundles.py", REMOVED_NAMES)
+    assert not _mentions(HISTORY.sub("", "(made by bench/ao_table.py, in git\nhistory at ad7c9b1)"),
+                         ["bench/ao_table.py"])
+    assert all(not (ROOT / "bench" / name).exists() for name in DELETED_SCRIPTS)
+
+
+def test_every_results_path_named_exists():
+    """A results folder (and file) that the README, the docs or a comment names is there (a placeholder
+    such as `bench/results/DATE-GPU` or `<YYYY-MM-DD>` is none)."""
+    texts = {**_current_texts(), "docs/what-we-tried.md": (DOCS / "what-we-tried.md").read_text()}
+    missing, named = {}, 0
+    for path, text in texts.items():
+        for m in re.finditer(r"bench/results/([a-z0-9][a-z0-9_.-]*(?:/[\w.-]+)*)", text):
+            named += 1
+            target = ROOT / "bench" / "results" / m.group(1).rstrip(".")
+            if not target.exists():
+                missing.setdefault(path, []).append(m.group(0))
+    assert missing == {} and named >= 10
+
+
 # -- results ----------------------------------------------------------------------------------------
 
 RUNS = results.load_runs()
