@@ -93,7 +93,8 @@ def _png(fig) -> bytes:
 
 def _labels(configs: list[dict]) -> list[str]:
     """One label per configuration: scene, shadows, method, and whichever of the other keys vary (where
-    the method's label does not already name the value, as `accel3/compute` does)."""
+    the method's label does not already name the value, as `accel3/compute` does). `relaxation` is a key of
+    stored runs' rows only (the removed step rules of docs/what-we-tried.md)."""
     varying = [k for k in ("passes", "de", "relaxation", "shadow_rays", "precision", "ao", "exhausted", "refine_hits")
                if len({str(c.get(k)) for c in configs}) > 1]
     return [" ".join([c["scene"], "shadows" if c.get("shadows") else "no shadows", c["method"],
