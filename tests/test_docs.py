@@ -346,6 +346,17 @@ def test_the_removed_names_check_finds_them():
     assert all(not (ROOT / "bench" / name).exists() for name in DELETED_SCRIPTS)
 
 
+def test_every_source_path_named_exists():
+    """A module, shader or test that the README, the docs or a comment names by its path is there."""
+    missing, named = {}, 0
+    for path, text in _current_texts().items():
+        for m in re.finditer(r"(?<![\w/.-])((?:app|shaders|tests)/[a-z0-9_/]+\.(?:py|glsl|comp|frag|vert))\b", text):
+            named += 1
+            if not (ROOT / m.group(1)).is_file():
+                missing.setdefault(path, []).append(m.group(1))
+    assert missing == {} and named >= 100
+
+
 def test_every_results_path_named_exists():
     """A results folder (and file) that the README, the docs or a comment names is there (a placeholder
     such as `bench/results/DATE-GPU` or `<YYYY-MM-DD>` is none)."""
