@@ -1,6 +1,6 @@
 // RayAccelerationData (Listing 5.1), one record per acceleration block, written by pass 1 and
 // read by pass 2. Ring indices follow Figure 5.2. std430; app/gpu/renderer.py's numpy dtype
-// accel_dtype(block) must match it (tests/test_accel_layout.py checks it on the GL driver).
+// accel_dtype(block) must match it (tests/gpu/test_accel_layout.py checks it on the GL driver).
 // Requires: ACCELERATION_BLOCK_SIZE (3 or 5).
 
 #if ACCELERATION_BLOCK_SIZE == 3

@@ -2,7 +2,7 @@
 does. docs/shader-defines.md is generated from this declaration (`python -m app.gpu.shader_defines`
 writes it), with the shader files that use each name read from shaders/ itself.
 
-tests/test_shader_defines.py checks that the page is the generated text, that every name an #if,
+tests/gpu/test_shader_defines.py checks that the page is the generated text, that every name an #if,
 #ifdef, #ifndef or #elif of shaders/ tests is declared here, that every name declared here is used in
 shaders/, and that every define the renderer builds its programs with is declared. Macros a shader
 file defines for its own use and never tests (real, rayReal, the loop's TRACE_* names, constants such
@@ -150,7 +150,7 @@ def shader_defines_markdown(shader_dir: Path = SHADER_DIR) -> str:
     lines = ["# Shader defines", "",
              "Every `#define` a program of `shaders/` is built with: what sets it, which files use it, and what "
              "it does. Generated from the declaration in `app/gpu/shader_defines.py` by "
-             "`python -m app.gpu.shader_defines`; `tests/test_shader_defines.py` checks that this page is that "
+             "`python -m app.gpu.shader_defines`; `tests/gpu/test_shader_defines.py` checks that this page is that "
              "text and that the declaration and the shaders' `#if`s name the same defines. The renderer's "
              "options are `app/gpu/options.py`; a program's defines are part of its cache key.", "",
              "| define | set by | used in | what it does |", "|---|---|---|---|"]

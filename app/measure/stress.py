@@ -17,7 +17,7 @@ non-integer, iterations 1 .. 64, bailout 2 .. 64, alpha 1e-6 .. 0.1, max steps 1
 `parameter_box_walk` found (power 2 and 2.001 with bailout 2: the far radius fell on R; powers
 11 .. 16 with bailout 32 .. 64: float32 overflow). `compare_methods` checks that accel shows no
 surface behind classic's beyond the epsilon (see its docstring for what was measured). The CI
-suite (tests/test_stability.py) runs the same cases small; this command runs them larger, walks
+suite (tests/measure/test_stress.py) runs the same cases small; this command runs them larger, walks
 the parameter box, renders a tiled 7680 x 4320 frame, measures the float32 zoom limit of the GPU at
 hand, and writes JSON.
 """

@@ -36,7 +36,7 @@ def compare_with_reference(frame, scene: Scene, depth: float, i=None, j=None, re
             "nan_depth": int(np.isnan(frame.depth).sum())}
 
 
-#: deep-zoom targets of issue 13 (mandelbulb stress, tests/test_double.py)
+#: deep-zoom targets of issue 13 (mandelbulb stress, tests/gpu/test_double.py)
 MASK_AGREEMENT_MIN = 0.99
 DEPTH_ERROR_MAX_REL = 1e-3
 

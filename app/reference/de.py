@@ -37,7 +37,7 @@ BOUND_MARGIN = 1.05
 FAR_RADIUS_MIN_FACTOR = 1.5
 #: outside the bounding ball (|p| > BOUND_MARGIN R) the DE is at least this times |p| - R: exactly 1
 #: in the far field; the near-field formula's least ratio, over powers 2 .. 16, bailouts 2 .. 64 and
-#: iterations 1 .. 64, is 0.53 (at power 2, |p| = 1.05 R; tests/test_de.py); the bounding ball of
+#: iterations 1 .. 64, is 0.53 (at power 2, |p| = 1.05 R; tests/reference/test_de.py); the bounding ball of
 #: the hit region (shaders/march.glsl, docs/de-far-field.md) rests on it
 HIT_BOUND_RATIO = 0.4
 

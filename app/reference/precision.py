@@ -8,7 +8,7 @@ Call that absolute depth noise `n` (world units). Two things then break:
 1. The pixel footprint at the nearest surface, t * pixel_angle (pixel_angle = 2 tan(fov/2) / H,
    world units per unit distance), shrinks below the depth noise: neighbouring pixels' hit points
    are no longer told apart, depth (and with it the 4-tap normal, whose offset is that footprint)
-   is noise at the pixel scale. Measured (tests/test_precision.py, and `mandelbulb stress`), the
+   is noise at the pixel scale. Measured (tests/reference/test_precision.py, and `mandelbulb stress`), the
    median depth error of a float32 render against a float64 march is about n / (t pixel_angle)
    pixels; the check warns once that exceeds half a pixel: t * pixel_angle < 2 n.
 2. The hit threshold alpha * t (Eq. 5.4) falls below the noise: the stop test compares rounding

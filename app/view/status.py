@@ -117,7 +117,7 @@ class Status:
 
     def de_at(self, point) -> float:
         """DE at a point by the fractal's float64 mirror (app/reference/de.py of shaders/fractals/mandelbulb.glsl;
-        tests/test_viewer.py checks it against the shader's own value at the camera). Not the GPU's
+        tests/view/test_viewer.py checks it against the shader's own value at the camera). Not the GPU's
         float32 value: within 1e-3 of the surface the iteration is chaotic and float32 orbits drift
         (measured on llvmpipe: typically 1e-5, at worst 1e-3 off, sometimes positive inside the set),
         enough to let the camera slip in. Once the fractal's file differs from the shipped one, the

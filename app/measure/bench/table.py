@@ -154,7 +154,7 @@ def measure_skips(bench: Bench, scene: Scene, params: dict) -> list[dict]:
             "with_wall_ms": with_skip["wall_ms"], "without_wall_ms": without["wall_ms"],
             "saved_gpu_pct": _saved(with_skip["total_ms"], without["total_ms"]),
             "saved_wall_pct": _saved(with_skip["wall_ms"], without["wall_ms"]),
-            # every skip leaves the image as it is (tests/test_skips.py); a difference here is a bug
+            # every skip leaves the image as it is (tests/gpu/test_skips.py); a difference here is a bug
             "same_image": bool(np.array_equal(frame.color, with_frame.color)),
             "max_colour_difference": float(np.max(np.abs(frame.color - with_frame.color))),
             "pixels_differing_pct": 100.0 * float(np.mean(np.any(frame.color != with_frame.color, axis=-1))),
