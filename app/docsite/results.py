@@ -18,6 +18,7 @@ import tempfile
 from pathlib import Path
 
 from app.docsite.reference import ROOT, _cell
+from app.model.look import DEFAULT_LOOK
 
 RESULTS = ROOT / "bench" / "results"
 
@@ -314,12 +315,16 @@ def index_page(runs: list[Run]) -> str:
 
 
 def headline_markdown(path: Path) -> str:
-    """The README's performance table from one table JSON: per scene, classic and accel3 GPU ms and accel3's fps."""
+    """The README's performance table from one table JSON: per scene, classic and accel3 GPU ms and accel3's fps,
+    of the default look's rows where the table times several looks."""
     data = json.loads(path.read_text())
     w, h = data["resolution"]
-    by = {(c["scene"], c["method"]): c for c in data["configurations"]}
-    scenes = list(dict.fromkeys(c["scene"] for c in data["configurations"]))
-    shadows = {c.get("shadows") for c in data["configurations"]}
+    configurations = data["configurations"]
+    if any(c.get("look") == DEFAULT_LOOK for c in configurations):
+        configurations = [c for c in configurations if c.get("look") == DEFAULT_LOOK]
+    by = {(c["scene"], c["method"]): c for c in configurations}
+    scenes = list(dict.fromkeys(c["scene"] for c in configurations))
+    shadows = {c.get("shadows") for c in configurations}
     rows = [f"| {w} x {h}{', shadows' if shadows == {True} else ''} | classic | accel3 | accel3 fps (GPU time) |",
             "|---|---|---|---|"]
     for s in scenes:
