@@ -1,15 +1,17 @@
-"""Frames written by threads: every submitted frame lands on disk complete and is reported once, in
-submission order; a cancelled close leaves only complete frames and no temporary file; PNG frames from
+"""Frames written by processes: every submitted frame (a Frame, or 8-bit pixels through shared memory)
+lands on disk complete and is reported once, in submission order; a cancelled close leaves only
+complete frames, no temporary file and no shared memory; a failed write is one line; PNG frames from
 8-bit pixels and from a Frame are the same file, compressed at the fast level; EXR frames hold the Frame."""
 
-import threading
 import time
+from multiprocessing import shared_memory
+
+import pytest
 
 import numpy as np
 import OpenImageIO as oiio
 
 from app.gpu.frame import Frame
-from app.output import frame_writer
 from app.output.frame_writer import FrameWriter
 
 
@@ -22,45 +24,58 @@ def frame(value: float) -> Frame:
 
 def test_every_frame_is_written_and_reported_in_order(tmp_path):
     done = []
-    w = FrameWriter(done.append, threads=3)
+    w = FrameWriter(done.append, workers=3)
+    pixels = {}
     for i in range(20):
-        w.submit(frame(i / 20), tmp_path / f"f{i:02d}.png", {"mandelbulb:index": str(i)}, i)
+        if i % 2:       # the read-back's 8-bit pixels (shared memory), each frame its own
+            pixels[i] = np.random.default_rng(i).integers(0, 256, (16, 24, 3), np.uint8)
+        w.submit(pixels.get(i, frame(i / 20)), tmp_path / f"f{i:02d}.png", {"mandelbulb:index": str(i)}, i)
     w.close()
     assert done == list(range(20))
     for i in range(20):
         buf = oiio.ImageBuf(str(tmp_path / f"f{i:02d}.png"))
         assert buf.spec().getattribute("mandelbulb:index") == str(i)
-        assert abs(float(buf.get_pixels()[0, 0, 0]) - int(i / 20 * 255 + 0.5) / 255) < 1e-6
+        if i in pixels:
+            assert np.array_equal(buf.get_pixels(oiio.UINT8), pixels[i])
+        else:
+            assert abs(float(buf.get_pixels()[0, 0, 0]) - int(i / 20 * 255 + 0.5) / 255) < 1e-6
     assert not list(tmp_path.glob(".*"))
 
 
-def test_a_cancelled_close_leaves_only_complete_frames(tmp_path, monkeypatch):
-    gate = threading.Event()
-    original = frame_writer.write_frame_file
-
-    def slow_write(*args, **kwargs):
-        gate.wait(5)
-        time.sleep(0.01)
-        return original(*args, **kwargs)
-
-    monkeypatch.setattr(frame_writer, "write_frame_file", slow_write)
+def test_a_cancelled_close_leaves_only_complete_frames(tmp_path):
+    """Large frames (slow to compress), closed with cancel at once: the frames that were written are
+    complete, queued ones may be dropped, no temporary file and no shared memory block is left."""
     done = []
-    w = FrameWriter(done.append, threads=2)
-    for i in range(4):                     # no more than 2 x threads: submit never blocks
-        w.submit(frame(0.5), tmp_path / f"f{i}.png", {}, i)
-    gate.set()
+    w = FrameWriter(done.append, workers=2)
+    images = [np.random.default_rng(i).integers(0, 256, (1200, 1600, 3), np.uint8) for i in range(4)]
+    for i, image in enumerate(images):        # no more than 2 x workers: submit never blocks
+        w.submit(image, tmp_path / f"f{i}.png", {}, i)
+    blocks = [shm.name for shm in w._blocks]
     w.close(cancel=True)
     written = sorted(p.name for p in tmp_path.glob("f*.png"))
-    assert 2 <= len(written) <= 4            # the writes under way finished; queued ones may be dropped
+    assert len(blocks) == 4 and len(written) <= 4 and done == []
     for name in written:
-        assert oiio.ImageBuf(str(tmp_path / name)).get_pixels().shape == (16, 24, 3)
+        assert np.array_equal(oiio.ImageBuf(str(tmp_path / name)).get_pixels(oiio.UINT8), images[int(name[1])])
     assert not list(tmp_path.glob(".*"))
+    for name in blocks:
+        with pytest.raises(FileNotFoundError):
+            shared_memory.SharedMemory(name=name)
 
 
-def test_png_frames_from_pixels_and_from_frames_are_one_file_at_the_fast_level(tmp_path, rng):
-    """The read-back's 8-bit pixels and the Frame they came from make the same PNG file; it holds the
-    pixels that images.write_frame writes (OpenImageIO's default level 6), in a file that is larger
-    (level 1, Sub filter) but not by much; an EXR frame holds the Frame's floats."""
+def test_a_failed_write_is_one_line(tmp_path):
+    from app.output.images import ImageError
+
+    w = FrameWriter(lambda index: None, workers=2)
+    w.submit(np.zeros((8, 8, 3), np.uint8), tmp_path / "missing" / "f.png", {}, 0)
+    with pytest.raises(ImageError, match=r"^cannot write .*f\.png.*") as e:
+        w.close()
+    assert "\n" not in str(e.value)
+
+
+def test_png_frames_from_pixels_and_from_frames_are_render_s_file(tmp_path, rng):
+    """The read-back's 8-bit pixels and the Frame they came from make the same PNG file, byte for byte
+    the file images.write_frame (`render`) writes of the Frame, at the fast level (zlib 1: larger than
+    OpenImageIO's default level 6, but not by much); an EXR frame holds the Frame's floats."""
     from app.output.frame_writer import write_frame_file
     from app.output.images import frame_to_imagebuf, write_frame
 
@@ -72,13 +87,18 @@ def test_png_frames_from_pixels_and_from_frames_are_one_file_at_the_fast_level(t
     rgb8 = frame_to_imagebuf(f, "png").get_pixels(oiio.UINT8)
     write_frame_file(rgb8, tmp_path / "pixels.png", {"mandelbulb:scene": "{}"})
     write_frame_file(f, tmp_path / "frame.png", {"mandelbulb:scene": "{}"})
-    write_frame(f, tmp_path / "default.png", {"mandelbulb:scene": "{}"})
-    assert (tmp_path / "pixels.png").read_bytes() == (tmp_path / "frame.png").read_bytes()
-    fast, default = oiio.ImageBuf(str(tmp_path / "pixels.png")), oiio.ImageBuf(str(tmp_path / "default.png"))
-    assert np.array_equal(fast.get_pixels(oiio.UINT8), default.get_pixels(oiio.UINT8))
+    write_frame(f, tmp_path / "render.png", {"mandelbulb:scene": "{}"})
+    assert (tmp_path / "pixels.png").read_bytes() == (tmp_path / "frame.png").read_bytes() \
+        == (tmp_path / "render.png").read_bytes()
+    fast = oiio.ImageBuf(str(tmp_path / "pixels.png"))
+    assert np.array_equal(fast.get_pixels(oiio.UINT8), rgb8)
     assert fast.spec().getattribute("mandelbulb:scene") == "{}"
-    size, default_size = (tmp_path / "pixels.png").stat().st_size, (tmp_path / "default.png").stat().st_size
-    assert default_size < size < 1.5 * default_size
+    level6 = frame_to_imagebuf(f, "png")
+    level6.specmod().attribute("png:compressionLevel", 6)
+    level6.specmod().attribute("png:filter", 0)
+    level6.write(str(tmp_path / "level6.png"), "png")
+    size, level6_size = (tmp_path / "pixels.png").stat().st_size, (tmp_path / "level6.png").stat().st_size
+    assert level6_size < size < 1.5 * level6_size
     write_frame_file(f, tmp_path / "frame.exr")
     exr = oiio.ImageBuf(str(tmp_path / "frame.exr"))
     assert exr.spec().channelnames == ("R", "G", "B", "A", "Z", "steps")

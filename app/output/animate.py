@@ -3,7 +3,7 @@
 Every frame is drawn, read back a few frames later without stalling the GPU (app/gpu/readback.py: 8-bit
 RGB for PNG and video, the float Frame for EXR) and handed on:
 
-    --out FOLDER     frame-NNNNN.png (or .exr) files, written by threads (app/output/frame_writer.py),
+    --out FOLDER     frame-NNNNN.png (or .exr) files, written by processes (app/output/frame_writer.py),
                      each atomically: a frame on disk is finished, so an interrupted run (Ctrl-C, SIGTERM,
                      a crash, kill -9) resumes with the missing frames; the folder's `animation.json`
                      holds a digest of every frame's scene, and frames of another animation are never
@@ -159,7 +159,7 @@ def render_local(jobs: list[tuple[int, Scene, Path]], gpu: int, progress, passes
         return 0
     scenes = {index: scene for index, (scene, _) in files.items()}
     kind = "float" if image_format(files[todo[0]][1]) == "exr" else "rgb8"
-    writer = FrameWriter(progress)          # frames are encoded by threads while the next ones render
+    writer = FrameWriter(progress)      # frames are encoded by processes while the next ones render
     finished = False
     try:
         render_frames(todo, scenes, kind, lambda index, pixels: writer.submit(
@@ -356,8 +356,10 @@ def _render(args, plan: _Plan, scenes: list[Scene], precisions: list[str]) -> tu
                 ray_frames(jobs, args.ray, gpu=args.gpu, gpus_per_task=args.gpus_per_task, passes=args.passes,
                            progress=lambda _result: bar.update())
         else:
-            # a frame written as a file only (no segment wants it) counts once it is on disk
-            writer = FrameWriter(lambda index: None if index in plan.encode else bar.update())
+            # a frame written as a file only (no segment wants it) counts once it is on disk; the
+            # writer's processes start now, while the GL context is made and the shaders compile
+            writer = FrameWriter(lambda index: None if index in plan.encode else bar.update()) \
+                if plan.write else None
             finished = False
             try:
                 sink = plan.sink(writer, bar)
@@ -371,7 +373,8 @@ def _render(args, plan: _Plan, scenes: list[Scene], precisions: list[str]) -> tu
                                   precisions)
                 finished = True
             finally:
-                writer.close(cancel=not finished)
+                if writer is not None:
+                    writer.close(cancel=not finished)
                 if plan.video is not None:
                     plan.video.close()
     return todo, time.perf_counter() - started

@@ -1,16 +1,23 @@
-"""A flight's frame files, written by threads while the next frames render.
+"""A flight's frame files, written by a pool of processes while the next frames render.
 
-Encoding a PNG costs far more than rendering its frame (a 1920 x 1080 frame: tenths of a second of
-CPU against about a millisecond of an H100), so frames are written by a pool of threads, one per CPU
-(OpenImageIO releases the GIL while it encodes), overlapping each other and the rendering; at most
-`2 x threads` frames wait in memory.
+Encoding a PNG costs far more than rendering its frame (a 1920 x 1080 frame: milliseconds of CPU
+against under a millisecond of an H100), and OpenImageIO holds the GIL while it writes a PNG, so
+threads of one process write one frame at a time. Frames are therefore written by WORKERS processes
+(one per CPU), overlapping each other and the rendering; at most `2 x workers` frames wait in memory.
+
+The processes come from a fork server (multiprocessing's 'forkserver': a fresh interpreter that
+imports this module once and forks a worker from itself, never from the process that holds the GL
+context), started on a thread as the writer is made, so that their start overlaps the GL context and
+the shader compiles. An 8-bit frame travels through a block of shared memory (one per frame in
+flight, reused), not through a pipe; a Frame (EXR, or PNG from floats) is pickled. The workers ignore
+SIGINT: on Ctrl-C the run's process stops submitting and waits for the writes under way.
 
 What a frame file holds:
     PNG   8-bit RGB, the pixels app/output/images.py makes of the frame (from the read-back's packed
-          bytes, app/gpu/readback.py, or from a Frame), compressed with zlib level 1 and the Sub row
-          filter (PNG_OPTIONS): the same pixels as `render`'s PNG in a slightly larger file
+          bytes, app/gpu/readback.py, or from a Frame), compressed as app/output/images.py compresses
+          every PNG (PNG_ATTRIBUTES: zlib level 1, the Sub row filter): the file `render` writes
     EXR   R, G, B, A, Z, steps as app/output/images.py writes them; OpenEXR compresses the file's
-          chunks on its own thread pool (OpenImageIO's `exr_threads`, one thread per CPU)
+          chunks on its own thread pool (OpenImageIO's `exr_threads`)
 
 Each file is written under a hidden temporary name beside it, `.STEM.XXXXXXXX.SUFFIX` (STEM the
 frame's, e.g. `.frame-00012.k2j4x8qz.png`), and renamed into place once complete: a frame on disk is
@@ -20,9 +27,16 @@ finished, and a run that finds such temporaries (of a run that was killed) remov
 
 from __future__ import annotations
 
+import multiprocessing
 import os
+import select
+import signal
+import threading
+import time
 from collections import deque
-from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+from multiprocessing import shared_memory
 from pathlib import Path
 
 import numpy as np
@@ -30,14 +44,10 @@ import OpenImageIO as oiio
 
 from app.model.params import short_repr
 from app.output.atomic import atomic_path
-from app.output.images import ImageError, frame_to_imagebuf, image_format
+from app.output.images import PNG_ATTRIBUTES, ImageError, frame_to_imagebuf, image_format
 
-#: writer threads: one per CPU this process may use (at least 2)
-THREADS = max(2, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 2)
-#: PNG frames: zlib level 1 (OpenImageIO's default is 6) and the Sub filter alone (libpng's default
-#: tries all five on every row): the same pixels, written in a fraction of the time, in a few per cent
-#: more bytes (measured: docs/what-we-tried.md, "PNG frames")
-PNG_OPTIONS = {"png:compressionLevel": 1, "png:filter": 16}   # 16: PNG_FILTER_SUB
+#: writer processes: one per CPU this process may use (at least 2)
+WORKERS = max(2, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 2)
 #: a frame's hidden temporary files (its stem, a dot, random letters, its suffix)
 TEMP_GLOB = ".frame-*"
 
@@ -60,7 +70,7 @@ def write_frame_file(image, path, attributes: dict | None = None) -> Path:
     path = Path(path)
     fmt = image_format(path)
     buf = frame_imagebuf(image, fmt)
-    for k, v in {**(attributes or {}), **(PNG_OPTIONS if fmt == "png" else {})}.items():
+    for k, v in {**(attributes or {}), **(PNG_ATTRIBUTES if fmt == "png" else {})}.items():
         buf.specmod().attribute(k, v)
     shown = short_repr(str(path))
     try:
@@ -80,29 +90,137 @@ def remove_temporaries(folder: Path) -> int:
     return len(stale)
 
 
+# -- the workers' side ------------------------------------------------------------------------------
+_attached: dict[str, shared_memory.SharedMemory] = {}   # a worker's blocks, opened once each
+
+
+def _start_worker(run_pid: int) -> None:
+    """A worker ignores Ctrl-C (the run's process handles it) and ends as soon as the run's process
+    ends: a killed run leaves no writer behind (a write it cut short leaves a temporary file, which the
+    next run removes)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_exit_with, args=(run_pid,), name="frame-writer-watch", daemon=True).start()
+
+
+def _exit_with(pid: int) -> None:
+    try:
+        fd = os.pidfd_open(pid)
+    except (AttributeError, OSError):     # no pidfd (not Linux 5.3+): ask every tenth of a second
+        while _alive(pid):
+            time.sleep(0.1)
+    else:
+        select.select([fd], [], [])     # readable once the process has ended
+    os._exit(1)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+        return True
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+
+
+def _ready() -> None:
+    """A task that makes a worker start (ProcessPoolExecutor starts its processes on demand)."""
+
+
+def _write_shared(block: str, shape: tuple, path, attributes: dict | None) -> Path:
+    """write_frame_file of the (H, W, 3) uint8 pixels in shared memory block `block`."""
+    shm = _attached.get(block)
+    if shm is None:
+        shm = _attached[block] = shared_memory.SharedMemory(name=block)
+    pixels = np.ndarray(shape, np.uint8, buffer=shm.buf)
+    try:
+        return write_frame_file(pixels, path, attributes)
+    finally:
+        del pixels                     # no view left on the block
+
+
+def _pool(workers: int) -> ProcessPoolExecutor:
+    ctx = multiprocessing.get_context("forkserver")
+    ctx.set_forkserver_preload([__name__])       # OpenImageIO and numpy imported once, in the fork server
+    return ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_start_worker,
+                               initargs=(os.getpid(),))
+
+
+# -- the run's side -------------------------------------------------------------------------------
 class FrameWriter:
     """submit(image, path, attributes, index) queues a write; done(index) is called, in submission
     order, once each frame is on disk. close() waits for the writes under way and drops queued ones
-    when cancelling (an interrupt): every frame on disk is complete, none is half-written."""
+    when cancelling (an interrupt): every frame on disk is complete, none is half-written. The worker
+    processes start on a thread as the writer is made (`workers` of them)."""
 
-    def __init__(self, done, threads: int = THREADS):
-        self._pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="frame-writer")
-        self._pending: deque[tuple[int, Future]] = deque()
-        self._done, self._limit = done, 2 * threads
+    def __init__(self, done, workers: int = WORKERS):
+        self._workers, self._limit, self._done = workers, 2 * workers, done
+        self._pending: deque[tuple[int, Future, shared_memory.SharedMemory | None]] = deque()
+        self._free: list[shared_memory.SharedMemory] = []
+        self._blocks: list[shared_memory.SharedMemory] = []
+        self._pool: ProcessPoolExecutor | None = None
+        self._start_error: BaseException | None = None
+        self._starting = threading.Thread(target=self._start, name="frame-writer-start", daemon=True)
+        self._starting.start()
+
+    def _start(self) -> None:
+        try:
+            pool = _pool(self._workers)
+            for future in [pool.submit(_ready) for _ in range(self._workers)]:
+                future.result()
+            self._pool = pool
+        except BaseException as e:   # raised where the first frame is submitted
+            self._start_error = e
+
+    def _ready_pool(self) -> ProcessPoolExecutor:
+        self._starting.join()
+        if self._pool is None:
+            raise ImageError(f"cannot start the frame writer processes: {self._start_error}")
+        return self._pool
+
+    def _block(self, nbytes: int) -> shared_memory.SharedMemory:
+        for k, shm in enumerate(self._free):
+            if shm.size >= nbytes:
+                return self._free.pop(k)
+        shm = shared_memory.SharedMemory(create=True, size=nbytes)
+        self._blocks.append(shm)
+        return shm
 
     def submit(self, image, path: Path, attributes: dict, index: int) -> None:
-        self._pending.append((index, self._pool.submit(write_frame_file, image, path, attributes)))
+        pool = self._ready_pool()
+        if isinstance(image, np.ndarray) and image.dtype == np.uint8 and image.ndim == 3:
+            shm = self._block(image.nbytes)
+            np.ndarray(image.shape, np.uint8, buffer=shm.buf)[...] = image
+            future = pool.submit(_write_shared, shm.name, image.shape, path, attributes)
+        else:
+            shm, future = None, pool.submit(write_frame_file, image, path, attributes)
+        self._pending.append((index, future, shm))
         self._collect(block=len(self._pending) > self._limit)
 
     def _collect(self, block: bool) -> None:
         while self._pending and (block or self._pending[0][1].done()):
-            index, future = self._pending.popleft()
-            future.result()            # an ImageError of the write surfaces here
+            index, future, shm = self._pending.popleft()
+            try:
+                future.result()            # an ImageError of the write surfaces here
+            except BrokenProcessPool:
+                raise ImageError("a frame writer process died (killed, or out of memory)") from None
+            finally:
+                if shm is not None:
+                    self._free.append(shm)
             self._done(index)
             block = len(self._pending) > self._limit
 
     def close(self, cancel: bool = False) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=cancel)
-        if not cancel:
-            while self._pending:
-                self._collect(block=True)
+        self._starting.join()
+        try:
+            if self._pool is not None:
+                self._pool.shutdown(wait=True, cancel_futures=cancel)
+            if not cancel:
+                while self._pending:
+                    self._collect(block=True)
+        finally:
+            self._pending.clear()
+            for shm in self._blocks:
+                shm.close()
+                shm.unlink()
+            self._blocks, self._free = [], []
