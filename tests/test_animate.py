@@ -125,9 +125,10 @@ def test_a_lossless_video_holds_exactly_the_frames(tmp_path, capsys, monkeypatch
     from app.output import video
 
     monkeypatch.setattr(video, "X264_CRF", 0)
-    path = write_path(tmp_path, seconds=3.75, size=(64, 48))
+    fps = 8 / video.SEGMENT_SECONDS                          # segments of 8 frames
+    path = write_path(tmp_path, seconds=15 / fps, size=(64, 48))
     out = tmp_path / "flight.mp4"
-    argv = ["animate", str(path), "--fps", "4", "--keyframe-timing", "--out", str(out)]
+    argv = ["animate", str(path), "--fps", f"{fps:g}", "--keyframe-timing", "--out", str(out)]
     assert main([*argv, "--keep-frames"]) == 0
     assert "0 of 2 segments kept; libx264 (crf 0, preset veryfast, 4 threads)" in capsys.readouterr().err
     pngs = [read_image(p)[0] for p in frames_in(tmp_path / "flight.mp4.frames")]
@@ -135,7 +136,7 @@ def test_a_lossless_video_holds_exactly_the_frames(tmp_path, capsys, monkeypatch
     rgb = [np.round(p * 255).astype(np.uint8) for p in pngs]
     with av.open(str(out)) as container:
         stream = container.streams.video[0]
-        assert stream.average_rate == 4 and stream.codec_context.name == "h264"
+        assert stream.average_rate == fps and stream.codec_context.name == "h264"
         assert (stream.codec_context.colorspace, stream.codec_context.color_range) == (1, 1)    # BT.709, limited
         decoded = [f.to_ndarray() for f in container.decode(stream)]
     assert len(decoded) == 16
@@ -195,9 +196,12 @@ def test_a_killed_video_resumes_from_its_segments_and_equals_an_uninterrupted_on
     """kill -9 once a segment is finished: the next run keeps the finished segments, renders only the
     frames of the others, removes the partial files, and writes the very bytes of an uninterrupted run.
     (One CPU, so that segments are encoded one at a time and the kill comes mid-run.)"""
-    path = write_path(tmp_path, seconds=10.0, size=(64, 48))     # 101 frames: segments of 20, the last of 1
+    from app.output.video import SEGMENT_SECONDS
+
+    fps = 20 / SEGMENT_SECONDS                                    # segments of 20 frames
+    path = write_path(tmp_path, seconds=100 / fps, size=(64, 48))  # 101 frames: 5 segments of 20, one of 1
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    base = [sys.executable, "-m", "app", "animate", str(path), "--fps", "10", "--keyframe-timing"]
+    base = [sys.executable, "-m", "app", "animate", str(path), "--fps", f"{fps:g}", "--keyframe-timing"]
     out = tmp_path / "a.mp4"
     segments = lambda: sorted(p.name for p in tmp_path.glob(".a.mp4.seg-*") if ".part-" not in p.name)
     code, _, stderr = run_until([*base, "--out", str(out)], lambda: len(segments()) >= 1, env, one_cpu=True)

@@ -18,9 +18,13 @@ def frames(n: int, seed: int = 7) -> list[np.ndarray]:
     return [np.roll(base, 3 * k, axis=1) for k in range(n)]
 
 
+#: the rate at which a segment holds 8 frames
+FPS = 8 / video.SEGMENT_SECONDS
+
+
 def encode(out, pixels, order, parallel=1, ids=None):
     enc = dataclasses.replace(video.x264(), parallel=parallel)
-    v = video.SegmentedVideo(out, ids or [f"frame {k}" for k in range(len(pixels))], 4.0, (64, 48), enc)
+    v = video.SegmentedVideo(out, ids or [f"frame {k}" for k in range(len(pixels))], FPS, (64, 48), enc)
     v.prepare()
     for k in order(v):
         v.add(k, pixels[k])
@@ -45,7 +49,7 @@ def test_the_same_frames_make_the_same_file_in_any_order(tmp_path):
 
 def test_interleaved_order_takes_the_missing_segments_a_few_at_a_time():
     enc = dataclasses.replace(video.x264(), parallel=2)
-    v = video.SegmentedVideo(video.Path("/nonexistent/x.mp4"), [str(k) for k in range(20)], 4.0, (64, 48), enc)
+    v = video.SegmentedVideo(video.Path("/nonexistent/x.mp4"), [str(k) for k in range(20)], FPS, (64, 48), enc)
     assert v.ranges == [(0, 8), (8, 16), (16, 20)]
     order = v.missing_frames()
     assert order[:6] == [0, 8, 1, 9, 2, 10] and order[16:] == [16, 17, 18, 19]
@@ -56,7 +60,7 @@ def test_a_run_keeps_its_own_segments_and_removes_the_rest(tmp_path):
     pixels = frames(16)
     ids = [f"frame {k}" for k in range(16)]
     enc = video.x264()
-    v = video.SegmentedVideo(tmp_path / "a.mp4", ids, 4.0, (64, 48), enc)
+    v = video.SegmentedVideo(tmp_path / "a.mp4", ids, FPS, (64, 48), enc)
     v.prepare()
     for k in range(8):                                   # the first segment only, as a killed run leaves it
         v.add(k, pixels[k])
@@ -68,16 +72,16 @@ def test_a_run_keeps_its_own_segments_and_removes_the_rest(tmp_path):
         p.write_bytes(b"partial")
     other = tmp_path / ".b.mp4.seg-00000.0123456789abcdef.mp4"     # another output's: not touched
     other.write_bytes(b"b's")
-    again = video.SegmentedVideo(tmp_path / "a.mp4", ids, 4.0, (64, 48), enc)
+    again = video.SegmentedVideo(tmp_path / "a.mp4", ids, FPS, (64, 48), enc)
     assert again.paths == v.paths
     assert again.prepare() == (1, 3) and again.missing_frames() == list(range(8, 16))
     assert not any(p.exists() for p in stale) and other.exists()
     # a changed frame changes its segment's name only
-    changed = video.SegmentedVideo(tmp_path / "a.mp4", ids[:12] + ["another"] + ids[13:], 4.0, (64, 48), enc)
+    changed = video.SegmentedVideo(tmp_path / "a.mp4", ids[:12] + ["another"] + ids[13:], FPS, (64, 48), enc)
     assert changed.paths[0] == v.paths[0] and changed.paths[1] != v.paths[1]
     # other settings name every segment anew
     other_crf = video.Encoder("libx264", {**enc.options, "crf": "20"}, enc.threads, enc.parallel)
-    assert video.SegmentedVideo(tmp_path / "a.mp4", ids, 4.0, (64, 48), other_crf).paths[0] != v.paths[0]
+    assert video.SegmentedVideo(tmp_path / "a.mp4", ids, FPS, (64, 48), other_crf).paths[0] != v.paths[0]
     assert again.prepare(replace=True) == (0, 1) and not v.paths[0].exists()
 
 

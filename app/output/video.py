@@ -35,8 +35,11 @@ from pathlib import Path
 from app.output.atomic import atomic_path, folder_of
 
 VIDEO_SUFFIXES = (".mp4", ".mkv", ".mov")
-#: a segment's length: the unit an interrupted video resumes by, and its keyframe interval
-SEGMENT_SECONDS = 2.0
+#: a segment's length: the unit an interrupted video resumes by, its keyframe interval, and the unit
+#: of the encoders' parallelism: short, so that even a short flight is cut into enough segments to
+#: keep every encoder busy (a 3 s flight: 6 segments, `parallel` of them encoded at once), at the
+#: price of a keyframe every half second
+SEGMENT_SECONDS = 0.5
 #: H.264 constant rate factor: 18 is visually lossless for most content (x264's own guidance)
 X264_CRF = 18
 #: x264's speed against size: veryfast takes a fraction of the default's (medium) CPU time for a
