@@ -62,6 +62,26 @@ def test_a_cancelled_close_leaves_only_complete_frames(tmp_path):
             shared_memory.SharedMemory(name=name)
 
 
+def test_a_buffer_filled_in_place_is_written_without_a_copy(tmp_path):
+    """buffer(): an array in the writer's shared memory; filled in place and submitted, it is the frame
+    on disk, and no second block was made to copy it into (six frames: at most six blocks)."""
+    w = FrameWriter(lambda index: None, workers=2)
+    frames = []
+    for i in range(6):
+        pixels = w.buffer((16, 24, 3))
+        pixels[...] = np.random.default_rng(i).integers(0, 256, pixels.shape, np.uint8)
+        frames.append(pixels.copy())
+        w.submit(pixels, tmp_path / f"f{i}.png", {}, i)
+    names = [shm.name for shm in w._blocks]
+    w.close()
+    assert 1 <= len(names) <= 6
+    for i, want in enumerate(frames):
+        assert np.array_equal(oiio.ImageBuf(str(tmp_path / f"f{i}.png")).get_pixels(oiio.UINT8), want)
+    for name in names:
+        with pytest.raises(FileNotFoundError):
+            shared_memory.SharedMemory(name=name)
+
+
 def test_a_failed_write_is_one_line(tmp_path):
     from app.output.images import ImageError
 

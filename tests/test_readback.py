@@ -77,3 +77,28 @@ def test_a_ring_of_another_size_is_refused(ctx):
         ring.release()
     finally:
         r.release()
+
+
+def test_rgb8_frames_are_read_into_the_arrays_allocate_gives(ctx):
+    """With `allocate` (a frame writer's shared memory) each rgb8 frame lands in the array it returned,
+    with the very bytes of the ring's own arrays."""
+    views = scenes(1, n=4)
+    r = Renderer(ctx, 37, 23)
+    given = []
+
+    def allocate(shape):
+        given.append(np.full(shape, 7, np.uint8))
+        return given[-1]
+
+    try:
+        results = {}
+        for hook in (None, allocate):
+            ring = Readback(r, "rgb8", depth=2, allocate=hook)
+            taken = [t for k, s in enumerate(views) for t in ring.render(s, k)] + ring.drain()
+            ring.release()
+            results[hook] = [pixels for _, pixels in taken]
+    finally:
+        r.release()
+    assert len(given) == 4 and all(p is g for p, g in zip(results[allocate], given))
+    assert all(np.array_equal(a, b) for a, b in zip(results[None], results[allocate]))
+    assert not np.array_equal(given[0], np.full_like(given[0], 7))

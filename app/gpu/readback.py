@@ -83,7 +83,9 @@ class _Slot:
 class Readback:
     """A ring of `depth` read-back slots for frames of the renderer's size, of one kind (KINDS)."""
 
-    def __init__(self, renderer, kind: str = "rgb8", depth: int = RING_DEPTH):
+    def __init__(self, renderer, kind: str = "rgb8", depth: int = RING_DEPTH, allocate=None):
+        """`allocate(shape)`: where an rgb8 frame is read into, an (H, W, 3) uint8 array (default: a new
+        one), e.g. a frame writer's shared memory (app/output/frame_writer.py)."""
         if kind not in KINDS:
             raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
         if depth < 1:
@@ -93,6 +95,7 @@ class Readback:
         self._gl = _load_sync()
         self._slots = [_Slot(self.ctx, kind, self.width, self.height) for _ in range(depth)]
         self._next = 0
+        self._allocate = allocate or (lambda shape: np.empty(shape, np.uint8))
         self._pack = renderer.program({"compute_shader": "pack_rgb8.comp"}, {}) if kind == "rgb8" else None
 
     # -- the GPU's side -----------------------------------------------------------------------------
@@ -143,7 +146,7 @@ class Readback:
         self._wait(slot)
         h, w = self.height, self.width
         if self.kind == "rgb8":
-            pixels = np.empty((h, w, 3), np.uint8)
+            pixels = self._allocate((h, w, 3))
             slot.buffers["rgb"].read_into(pixels, size=pixels.nbytes)
             return slot.tag, pixels
         colour = np.empty((h, w, 4), np.float32)

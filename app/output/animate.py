@@ -116,10 +116,11 @@ def prepare_folder(folder: Path, scenes: list[Scene], fps: float, replace: bool)
 
 # -- rendering ------------------------------------------------------------------------------------
 def render_frames(order: list[int], scenes: list[Scene], kind: str, sink, gpu: int = 0, passes: str = "auto",
-                  precisions: list[str] | None = None) -> None:
+                  precisions: list[str] | None = None, allocate=None) -> None:
     """Render the frames `order` names, in that order, in this process; sink(index, pixels) for each,
     in the same order, as its read-back completes (`kind`: app/gpu/readback.py's KINDS). `precisions`:
-    each frame's precision by index ("float" or "double"; default float)."""
+    each frame's precision by index ("float" or "double"; default float). `allocate`: where rgb8 frames
+    are read into (Readback's)."""
     from app.gpu.context import headless_context
     from app.gpu.pass_choice import resolve
     from app.gpu.readback import Readback
@@ -132,7 +133,7 @@ def render_frames(order: list[int], scenes: list[Scene], kind: str, sink, gpu: i
             scene = scenes[index]
             if renderer is None:
                 renderer = Renderer(ctx, scene.width, scene.height, passes=resolve(ctx, passes))
-                ring = Readback(renderer, kind)
+                ring = Readback(renderer, kind, allocate=allocate)
             renderer.precision = precisions[index] if precisions else "float"
             for tag, pixels in ring.render(scene, index):
                 sink(tag, pixels)
@@ -369,8 +370,10 @@ def _render(args, plan: _Plan, scenes: list[Scene], precisions: list[str]) -> tu
                                         gpus_per_task=args.gpus_per_task, passes=args.passes,
                                         on_frame=lambda result: sink(result[0], result[1]))
                 elif plan.order:
+                    # frames for files only are read straight into the writer's shared memory (a video's
+                    # encoders hold on to their frames, so theirs are the read-back's own arrays)
                     render_frames(plan.order, scenes, plan.kind(args.format), sink, args.gpu, args.passes,
-                                  precisions)
+                                  precisions, allocate=writer.buffer if writer and plan.video is None else None)
                 finished = True
             finally:
                 if writer is not None:

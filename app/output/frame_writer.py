@@ -9,7 +9,8 @@ The processes come from a fork server (multiprocessing's 'forkserver': a fresh i
 imports this module once and forks a worker from itself, never from the process that holds the GL
 context), started on a thread as the writer is made, so that their start overlaps the GL context and
 the shader compiles. An 8-bit frame travels through a block of shared memory (one per frame in
-flight, reused), not through a pipe; a Frame (EXR, or PNG from floats) is pickled. The workers ignore
+flight, reused), not through a pipe: the read-back fills the block itself (buffer()), or the frame
+is copied in; a Frame (EXR, or PNG from floats) is pickled. The workers ignore
 SIGINT: on Ctrl-C the run's process stops submitting and waits for the writes under way.
 
 What a frame file holds:
@@ -158,6 +159,7 @@ class FrameWriter:
         self._pending: deque[tuple[int, Future, shared_memory.SharedMemory | None]] = deque()
         self._free: list[shared_memory.SharedMemory] = []
         self._blocks: list[shared_memory.SharedMemory] = []
+        self._lent: dict[int, tuple[np.ndarray, shared_memory.SharedMemory]] = {}   # buffer()s not yet submitted
         self._pool: ProcessPoolExecutor | None = None
         self._start_error: BaseException | None = None
         self._starting = threading.Thread(target=self._start, name="frame-writer-start", daemon=True)
@@ -186,9 +188,21 @@ class FrameWriter:
         self._blocks.append(shm)
         return shm
 
+    def buffer(self, shape: tuple[int, int, int]) -> np.ndarray:
+        """An (H, W, 3) uint8 array in a shared memory block, for the read-back to fill: submitted, it
+        reaches the worker without a copy."""
+        shm = self._block(int(np.prod(shape)))
+        pixels = np.ndarray(shape, np.uint8, buffer=shm.buf)
+        self._lent[id(pixels)] = (pixels, shm)
+        return pixels
+
     def submit(self, image, path: Path, attributes: dict, index: int) -> None:
         pool = self._ready_pool()
-        if isinstance(image, np.ndarray) and image.dtype == np.uint8 and image.ndim == 3:
+        lent = self._lent.pop(id(image), None)
+        if lent is not None and lent[0] is image:
+            shm = lent[1]
+            future = pool.submit(_write_shared, shm.name, image.shape, path, attributes)
+        elif isinstance(image, np.ndarray) and image.dtype == np.uint8 and image.ndim == 3:
             shm = self._block(image.nbytes)
             np.ndarray(image.shape, np.uint8, buffer=shm.buf)[...] = image
             future = pool.submit(_write_shared, shm.name, image.shape, path, attributes)
@@ -220,7 +234,11 @@ class FrameWriter:
                     self._collect(block=True)
         finally:
             self._pending.clear()
+            self._lent.clear()
             for shm in self._blocks:
-                shm.close()
+                try:
+                    shm.close()
+                except BufferError:      # a caller still holds a buffer(): its mapping goes with it
+                    pass
                 shm.unlink()
             self._blocks, self._free = [], []
