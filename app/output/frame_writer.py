@@ -168,8 +168,8 @@ class FrameWriter:
     def _start(self) -> None:
         try:
             pool = _pool(self._workers)
-            for future in [pool.submit(_ready) for _ in range(self._workers)]:
-                future.result()
+            for _ in range(self._workers):   # each submit starts a process; frames queue behind these
+                pool.submit(_ready)
             self._pool = pool
         except BaseException as e:   # raised where the first frame is submitted
             self._start_error = e
