@@ -3,7 +3,7 @@
 Every frame is drawn, read back a few frames later without stalling the GPU (app/gpu/readback.py: 8-bit
 RGB for PNG and video, the float Frame for EXR) and handed on:
 
-    --out FOLDER     frame-NNNNN.png (or .exr) files, written by threads (app/output/frame_writer.py),
+    --out FOLDER     frame-NNNNN.png (or .exr) files, written by processes (app/output/frame_writer.py),
                      each atomically: a frame on disk is finished, so an interrupted run (Ctrl-C, SIGTERM,
                      a crash, kill -9) resumes with the missing frames; the folder's `animation.json`
                      holds a digest of every frame's scene, and frames of another animation are never
@@ -116,10 +116,11 @@ def prepare_folder(folder: Path, scenes: list[Scene], fps: float, replace: bool)
 
 # -- rendering ------------------------------------------------------------------------------------
 def render_frames(order: list[int], scenes: list[Scene], kind: str, sink, gpu: int = 0, passes: str = "auto",
-                  precisions: list[str] | None = None) -> None:
+                  precisions: list[str] | None = None, allocate=None) -> None:
     """Render the frames `order` names, in that order, in this process; sink(index, pixels) for each,
     in the same order, as its read-back completes (`kind`: app/gpu/readback.py's KINDS). `precisions`:
-    each frame's precision by index ("float" or "double"; default float)."""
+    each frame's precision by index ("float" or "double"; default float). `allocate`: where rgb8 frames
+    are read into (Readback's)."""
     from app.gpu.context import headless_context
     from app.gpu.pass_choice import resolve
     from app.gpu.readback import Readback
@@ -132,7 +133,7 @@ def render_frames(order: list[int], scenes: list[Scene], kind: str, sink, gpu: i
             scene = scenes[index]
             if renderer is None:
                 renderer = Renderer(ctx, scene.width, scene.height, passes=resolve(ctx, passes))
-                ring = Readback(renderer, kind)
+                ring = Readback(renderer, kind, allocate=allocate)
             renderer.precision = precisions[index] if precisions else "float"
             for tag, pixels in ring.render(scene, index):
                 sink(tag, pixels)
@@ -159,7 +160,7 @@ def render_local(jobs: list[tuple[int, Scene, Path]], gpu: int, progress, passes
         return 0
     scenes = {index: scene for index, (scene, _) in files.items()}
     kind = "float" if image_format(files[todo[0]][1]) == "exr" else "rgb8"
-    writer = FrameWriter(progress)          # frames are encoded by threads while the next ones render
+    writer = FrameWriter(progress)      # frames are encoded by processes while the next ones render
     finished = False
     try:
         render_frames(todo, scenes, kind, lambda index, pixels: writer.submit(
@@ -356,8 +357,10 @@ def _render(args, plan: _Plan, scenes: list[Scene], precisions: list[str]) -> tu
                 ray_frames(jobs, args.ray, gpu=args.gpu, gpus_per_task=args.gpus_per_task, passes=args.passes,
                            progress=lambda _result: bar.update())
         else:
-            # a frame written as a file only (no segment wants it) counts once it is on disk
-            writer = FrameWriter(lambda index: None if index in plan.encode else bar.update())
+            # a frame written as a file only (no segment wants it) counts once it is on disk; the
+            # writer's processes start now, while the GL context is made and the shaders compile
+            writer = FrameWriter(lambda index: None if index in plan.encode else bar.update()) \
+                if plan.write else None
             finished = False
             try:
                 sink = plan.sink(writer, bar)
@@ -367,11 +370,14 @@ def _render(args, plan: _Plan, scenes: list[Scene], precisions: list[str]) -> tu
                                         gpus_per_task=args.gpus_per_task, passes=args.passes,
                                         on_frame=lambda result: sink(result[0], result[1]))
                 elif plan.order:
+                    # frames for files only are read straight into the writer's shared memory (a video's
+                    # encoders hold on to their frames, so theirs are the read-back's own arrays)
                     render_frames(plan.order, scenes, plan.kind(args.format), sink, args.gpu, args.passes,
-                                  precisions)
+                                  precisions, allocate=writer.buffer if writer and plan.video is None else None)
                 finished = True
             finally:
-                writer.close(cancel=not finished)
+                if writer is not None:
+                    writer.close(cancel=not finished)
                 if plan.video is not None:
                     plan.video.close()
     return todo, time.perf_counter() - started
