@@ -30,7 +30,6 @@ from pathlib import Path
 
 from app.output.atomic import folder_of, write_text
 from app.output.frame_writer import FrameWriter, remove_temporaries
-from app.output.images import image_format
 from app.output.tasks import frame_attributes, render_frame  # noqa: F401 (importable here)
 from app.output.video import VIDEO_SUFFIXES
 from app import flags
@@ -146,29 +145,6 @@ def render_frames(order: list[int], scenes: list[Scene], kind: str, sink, gpu: i
         if renderer is not None:
             renderer.release()
         ctx.release()
-
-
-def render_local(jobs: list[tuple[int, Scene, Path]], gpu: int, progress, passes: str = "auto",
-                 precisions: list[str] | None = None) -> int:
-    """Render the jobs [(index, scene, frame file)] in this process into their files (those on disk are
-    kept); progress(index) once each is on disk. Returns frames rendered."""
-    files = {index: (scene, out) for index, scene, out in jobs}
-    todo = [index for index, (_, out) in files.items() if not out.exists()]
-    for index in files.keys() - set(todo):   # a finished frame of an earlier run: kept
-        progress(index)
-    if not todo:
-        return 0
-    scenes = {index: scene for index, (scene, _) in files.items()}
-    kind = "float" if image_format(files[todo[0]][1]) == "exr" else "rgb8"
-    writer = FrameWriter(progress)      # frames are encoded by processes while the next ones render
-    finished = False
-    try:
-        render_frames(todo, scenes, kind, lambda index, pixels: writer.submit(
-            pixels, files[index][1], frame_attributes(files[index][0]), index), gpu, passes, precisions)
-        finished = True
-    finally:
-        writer.close(cancel=not finished)
-    return len(todo)
 
 
 def _interrupt(signum, frame):
