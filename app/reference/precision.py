@@ -107,10 +107,32 @@ def resolution_limit(scene: Scene, measured_noise: float | None = None) -> float
     return max(n / (MAX_DEPTH_ERROR_PX * pixel_angle(scene)), n / scene.params.alpha)
 
 
+#: float32's ulp at x is at most x times this (a 24-bit significand)
+FLOAT32_RELATIVE_ULP = 2.0 ** -23
+
+
+def resolved_beyond(scene: Scene, t: float, measured_noise: float | None = None) -> bool:
+    """Whether both tests of check_precision pass for every nearest surface at least t away, so that
+    a lower bound on that distance (DE at the eye) settles the check without marching. Each test
+    compares a side linear in t (the footprint t x pixel angle, the threshold alpha t) with the depth
+    noise, which is at most max(measured, 2^-23 max(|eye| + t, 0.5)): where the linear side grows
+    faster than that bound and exceeds it at t, it exceeds it beyond t too."""
+    eye = float(np.linalg.norm(np.asarray(scene.camera.eye, np.float64)))
+    noise = max(measured_noise or 0.0, FLOAT32_RELATIVE_ULP * max(eye + t, 0.5))
+    footprint = pixel_angle(scene)
+    return (footprint > FLOAT32_RELATIVE_ULP / MAX_DEPTH_ERROR_PX and t * footprint >= noise / MAX_DEPTH_ERROR_PX
+            and scene.params.alpha > FLOAT32_RELATIVE_ULP and scene.params.alpha * t >= noise)
+
+
 def check_precision(scene: Scene, measured_noise: float | None = None) -> str | None:
     """One warning sentence where float32 cannot resolve this view (or the eye is inside the set),
     else None. `measured_noise`: the GPU's depth noise from `measure_depth_noise`; None assumes
-    exact float32 arithmetic (one ulp), which no GPU beats, so a warning then always holds."""
+    exact float32 arithmetic (one ulp), which no GPU beats, so a warning then always holds.
+    A view whose DE at the eye already passes (resolved_beyond) needs no march: a camera path's
+    frames are checked one by one."""
+    d_eye = float(fractals.cpu_de(scene.fractal, scene.camera.eye, scene.params))
+    if d_eye > 0.0 and resolved_beyond(scene, d_eye, measured_noise):
+        return None
     t = nearest_surface(scene)
     if t == 0.0:
         return ("the eye is inside the Mandelbulb (DE <= 0 there): every pixel hits at distance 0; "

@@ -97,3 +97,33 @@ def test_renders_degrade_where_the_check_warns_and_not_where_it_is_silent(ctx):
     r.release()
     assert errors[10.0] < 0.25
     assert errors[0.1] > 2 * pr.MAX_DEPTH_ERROR_PX
+
+
+def test_the_shortcut_from_the_eye_gives_the_marched_answer(monkeypatch):
+    """check_precision settles a view from DE at the eye alone where resolved_beyond says it may; over
+    views from the built-in scenes' cameras to 1e-7 from the surface, telephoto to wide, tiny to large
+    alpha and images, with and without a measured noise, it gives the warning the march gives."""
+    rng = np.random.default_rng(7)
+    scenes = [load_scene(n) for n in ("front", "broccolis", "cave", "back")]
+    for delta in np.geomspace(1e-7, 1.0, 12):
+        for _ in range(3):
+            fov = float(rng.uniform(0.01, 90.0))
+            size = int(rng.choice([48, 960, 7680]))
+            alpha = float(10 ** rng.uniform(-6, -1))
+            s = zoomed(float(delta), size=size)
+            s = dataclasses.replace(s, camera=dataclasses.replace(s.camera, fov=fov),
+                                    params=dataclasses.replace(s.params, alpha=alpha))
+            scenes.append(s)
+    taken = 0
+    for s in scenes:
+        for noise in (None, 1e-5):
+            fast = pr.check_precision(s, noise)
+            d_eye = float(pr.fractals.cpu_de(s.fractal, s.camera.eye, s.params))
+            taken += pr.resolved_beyond(s, d_eye, noise)
+            with monkeypatch.context() as m:
+                m.setattr(pr, "resolved_beyond", lambda *a: False)
+                marched = pr.check_precision(s, noise)
+            assert fast == marched, (s.camera, s.params.alpha, noise)
+    assert taken >= 8          # the shortcut is taken (the built-in views among them), not dead code
+    assert pr.resolved_beyond(load_scene("front"), float(pr.fractals.cpu_de("mandelbulb", FRONT.camera.eye,
+                                                                              FRONT.params)))
