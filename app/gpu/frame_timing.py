@@ -82,18 +82,6 @@ def trusted_reading(gpu_ms: float, wall_ms: float) -> bool:
     return wall_ms / UNTRUSTED_TIMER_RATIO <= gpu_ms < GARBAGE_TIMER_MS
 
 
-def time_alternately(ctx, renderers: dict, scene: Scene, frames: int, warmup: int, rounds: int = 2) -> dict:
-    """time_frames of several builds of one scene, `rounds` blocks of frames each, taken in turn so
-    that every build sees the same clocks and temperature: {key: [timing of each block]}. Each
-    renderer is resized to the scene first."""
-    blocks = {key: [] for key in renderers}
-    for _ in range(rounds):
-        for key, r in renderers.items():
-            r.resize(scene.width, scene.height)
-            blocks[key].append(time_frames(ctx, r, scene, max(1, frames // rounds), warmup))
-    return blocks
-
-
 def _time_once(ctx, renderer, scene: Scene, frames: int, warmup: int, warmup_s: float) -> dict:
     """GPU ms per pass and per frame (timer queries) and wall ms, over `frames` after `warmup`
     frames and at least `warmup_s` seconds of frames.

@@ -1,4 +1,4 @@
-"""The deep-zoom scenes of issue 13 (zoom-6, zoom-9, zoom-12; app/model/scenes/): the front view's
+"""The deep-zoom scenes (zoom-6, zoom-9, zoom-12; app/model/scenes/): the front view's
 camera moved along its own view ray to `depth` world units in front of the surface point on that ray
 (`front_surface_point`, the DE's zero found by float64 bisection of app/reference/de.py's DE), looking
 at it."""

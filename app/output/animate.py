@@ -352,8 +352,10 @@ def _render(args, plan: _Plan, scenes: list[Scene], precisions: list[str]) -> tu
                                   precisions, allocate=writer.buffer if writer and plan.video is None else None)
                 finished = True
             finally:
-                if writer is not None:
-                    writer.close(cancel=not finished)
-                if plan.video is not None:
-                    plan.video.close()
+                try:
+                    if writer is not None:
+                        writer.close(cancel=not finished)
+                finally:
+                    if plan.video is not None:
+                        plan.video.close()
     return todo, time.perf_counter() - started

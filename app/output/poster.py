@@ -9,7 +9,7 @@ block size), so a poster equals the untiled render pixel for pixel, and its PNG 
 
 The checkpoint (`TileStore`) is a folder beside the output, `.NAME.DIGEST.poster`: DIGEST is a hash
 of everything the file's bytes depend on (`poster_settings`: the scene with its size and look, the
-tile, the format, the precision, shadow bundles). Each finished tile is written there as a raw .npy
+tile, the format, the precision). Each finished tile is written there as a raw .npy
 file under a temporary name and renamed, so a tile file is complete or absent; the folder also holds
 the output file while it is written, and a lock (flock, released by the kernel when the process dies)
 so that two runs never share it. The next run of the same poster resumes from it; a checkpoint of the

@@ -32,7 +32,9 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
 
+from app.model.params import short_repr
 from app.output.atomic import atomic_path, folder_of
+from app.output.images import ImageError
 
 VIDEO_SUFFIXES = (".mp4", ".mkv", ".mov")
 #: a segment's length: the unit an interrupted video resumes by, its keyframe interval, and the unit
@@ -202,11 +204,21 @@ class _SegmentEncoder(threading.Thread):
     def raise_error(self) -> None:
         if self.error is not None:
             error, self.error = self.error, None
-            raise error
+            raise video_error(error, self.path) from error
 
 
 class _Cancelled(Exception):
     pass
+
+
+def video_error(error: BaseException, path: Path) -> BaseException:
+    """A one-line ImageError for what writing the video `path` raised: the file system's error or
+    PyAV's (av.error.FFmpegError); other exceptions, bugs among them, as they are."""
+    from_av = type(error).__module__.split(".")[0] == "av"
+    if isinstance(error, ImageError) or not (isinstance(error, OSError) or from_av):
+        return error
+    reason = getattr(error, "strerror", None) or str(error)
+    return ImageError(f"cannot write {short_repr(str(path))}: {reason}")
 
 
 class SegmentedVideo:
@@ -312,7 +324,13 @@ class SegmentedVideo:
 
     def join(self) -> None:
         """The segments' packets, in order, into the output (written under a temporary name and renamed
-        into place once complete); the segments removed."""
+        into place once complete); the segments removed. Raises ImageError with a one-line reason."""
+        try:
+            self._join()
+        except Exception as e:
+            raise video_error(e, self.out) from e
+
+    def _join(self) -> None:
         import av
 
         with atomic_path(self.out, prefix=f".{self.out.name}.part-") as tmp, av.open(tmp, mode="w", options=BITEXACT) as output:

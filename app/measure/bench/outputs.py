@@ -19,6 +19,7 @@ import os
 import re
 import signal
 import subprocess
+import shutil
 import sys
 import tempfile
 import time
@@ -147,8 +148,8 @@ def measure_render(ctx, m, out: dict) -> None:
                     row = {"scene": name, "look": look or "default", "command": "mandelbulb " + " ".join(argv)}
                     rows.append(row)
                     row.update(run_child([sys.executable, "-m", "app", *argv, "--out", str(Path(tmp) / "image.png")]))
-                    for f in Path(tmp).iterdir():
-                        f.unlink()
+                    for f in Path(tmp).iterdir():   # a stopped poster leaves its checkpoint folder
+                        shutil.rmtree(f) if f.is_dir() else f.unlink()
                     if row["stopped"]:
                         raise KeyboardInterrupt
                     progress.step(f"{name}: {fnum(row['seconds'], '.2f')} s, {fnum(row['max_rss_mib'], '.0f')} MiB")

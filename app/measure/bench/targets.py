@@ -135,7 +135,7 @@ METRICS = {
 ISSUE_26 = "issue 26"
 ISSUE_25 = "issue 25"
 ISSUE_10 = "issue 10"
-CEILING_TODAY = 163e9   # the probe's saturated iterations per second on an H100 when issue 26 was filed
+CEILING_WHEN_SET = 163e9   # the probe's saturated iterations per second on an H100 when issue 26 was filed
 
 _SHIPPED_4K = (("scene", SCENES), ("method", "accel3"), ("look", DEFAULT_LOOK), ("shadow_rays", SHIPPED_SHADOW_RAYS))
 _THESIS_960 = (("scene", SCENES), ("look", "thesis"), ("passes", "compute"))
@@ -147,8 +147,8 @@ TARGETS = (
            "every scene", ISSUE_26, _SHIPPED_4K),
     Target("deep-zoom", "deep-zoom", "gpu_ms", 1000.0 / 60.0, "<=", "zoom-6, zoom-9 and zoom-12 at 3840 x 2160 in "
            "double with shadows: 60 fps (16.7 ms)", ISSUE_26, (("scene", ZOOMS), ("method", "accel3"))),
-    Target("ceiling", "ceiling", "ceiling_iterations", 2.5 * CEILING_TODAY, ">=", "the DE probe's saturated "
-           f"iterations per second, trig-free DE in float: 2.5x {CEILING_TODAY / 1e9:.0f} G/s (an H100's when the "
+    Target("ceiling", "ceiling", "ceiling_iterations", 2.5 * CEILING_WHEN_SET, ">=", "the DE probe's saturated "
+           f"iterations per second, trig-free DE in float: 2.5x {CEILING_WHEN_SET / 1e9:.0f} G/s (an H100's when the "
            "target was set)", ISSUE_26, (("key", "auto"),)),
     Target("ceiling", "de-accuracy", "de_p99", 2e-4, "<=", "the shipped DE's p99 relative error against float64 "
            "outside the surface", ISSUE_26, (("shipped", True),)),
