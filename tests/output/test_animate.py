@@ -324,10 +324,13 @@ def test_double_is_refused_for_frames_of_a_non_integer_power(tmp_path, capsys):
 
 def test_a_video_that_cannot_be_written_is_one_line(tmp_path, capsys):
     """The join's file-system error (here: the output's name is a folder) is one line and status 2,
-    not a traceback; the segments' temporaries do not stay behind."""
+    not a traceback; the finished segments are kept, and the next run joins them."""
     path = write_path(tmp_path, seconds=0.5, size=(16, 16))
     (tmp_path / "v.mp4").mkdir()
     assert main(["animate", str(path), "--fps", "10", "--out", str(tmp_path / "v.mp4"), "--replace"]) == 2
     err = [line for line in capsys.readouterr().err.splitlines() if line.startswith("mandelbulb: ")]
     assert len(err) == 1 and err[0].startswith("mandelbulb: error: cannot write ") and err[0].endswith(": Is a directory")
-    assert not list(tmp_path.glob(".v.mp4.*"))
+    assert list(tmp_path.glob(".v.mp4.seg-*"))
+    (tmp_path / "v.mp4").rmdir()
+    assert main(["animate", str(path), "--fps", "10", "--out", str(tmp_path / "v.mp4")]) == 0
+    assert (tmp_path / "v.mp4").is_file() and not list(tmp_path.glob(".v.mp4.*"))
