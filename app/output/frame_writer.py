@@ -43,9 +43,7 @@ from pathlib import Path
 import numpy as np
 import OpenImageIO as oiio
 
-from app.model.params import short_repr
-from app.output.atomic import atomic_path
-from app.output.images import PNG_ATTRIBUTES, ImageError, frame_to_imagebuf, image_format
+from app.output.images import ImageError, frame_to_imagebuf, image_format, image_spec, write_imagebuf
 
 #: writer processes: one per CPU this process may use (at least 2)
 WORKERS = max(2, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 2)
@@ -60,7 +58,7 @@ def frame_imagebuf(image, fmt: str) -> oiio.ImageBuf:
     if fmt != "png" or image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] != 3:
         raise ValueError(f"pixels of shape {image.shape} and type {image.dtype} are no 8-bit RGB frame for {fmt}")
     h, w, _ = image.shape
-    buf = oiio.ImageBuf(oiio.ImageSpec(w, h, 3, oiio.UINT8))
+    buf = oiio.ImageBuf(image_spec(w, h, "png"))       # the PNG attributes a Frame's file gets
     buf.set_pixels(oiio.ROI(0, w, 0, h), np.ascontiguousarray(image))
     return buf
 
@@ -70,17 +68,7 @@ def write_frame_file(image, path, attributes: dict | None = None) -> Path:
     Raises ImageError with a one-line reason."""
     path = Path(path)
     fmt = image_format(path)
-    buf = frame_imagebuf(image, fmt)
-    for k, v in {**(attributes or {}), **(PNG_ATTRIBUTES if fmt == "png" else {})}.items():
-        buf.specmod().attribute(k, v)
-    shown = short_repr(str(path))
-    try:
-        with atomic_path(path, prefix=f".{path.stem}.") as tmp:
-            if not buf.write(tmp, fmt) or buf.has_error:
-                raise ImageError(f"cannot write {shown}: {buf.geterror() or oiio.geterror()}")
-    except OSError as e:
-        raise ImageError(f"cannot write {shown}: {e.strerror or e}") from None
-    return path
+    return write_imagebuf(frame_imagebuf(image, fmt), path, attributes, temp_prefix=f".{path.stem}.")
 
 
 def remove_temporaries(folder: Path) -> int:

@@ -118,13 +118,19 @@ def write_frame(frame: Frame, path, extra_attributes: dict | None = None) -> Pat
     """Write atomically; returns the path. Raises ImageError with a one-line reason. Whether the file
     can be written at all is check_output's question, asked by the callers before they render."""
     path = Path(path)
+    return write_imagebuf(frame_to_imagebuf(frame, image_format(path)), path, extra_attributes)
+
+
+def write_imagebuf(buf: oiio.ImageBuf, path, attributes: dict | None = None, temp_prefix: str | None = None) -> Path:
+    """`buf` with `attributes` into the image file `path`, under a hidden temporary name (atomic_path's,
+    or `temp_prefix`) renamed into place once complete. Raises ImageError with a one-line reason."""
+    path = Path(path)
     fmt = image_format(path)
-    buf = frame_to_imagebuf(frame, fmt)
-    for k, v in (extra_attributes or {}).items():
+    for k, v in (attributes or {}).items():
         buf.specmod().attribute(k, v)
     shown = short_repr(str(path))
     try:
-        with atomic_path(path) as tmp:
+        with atomic_path(path, **({"prefix": temp_prefix} if temp_prefix else {})) as tmp:
             if not buf.write(tmp, fmt) or buf.has_error:
                 raise ImageError(f"cannot write {shown}: {buf.geterror() or oiio.geterror()}")
     except OSError as e:
