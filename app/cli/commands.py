@@ -1,4 +1,4 @@
-"""Command line: `mandelbulb render|view|bench|stress|animate|shaders`. Parsing and messages only.
+"""Command line: `mandelbulb render|view|bench|stress|animate|mesh|shaders`. Parsing and messages only.
 
 Every user error ends with one line `mandelbulb: error: ...` and exit status 2; no tracebacks.
 """
@@ -121,7 +121,8 @@ def build_parser(argv: list[str] | None = None) -> argparse.ArgumentParser:
     for name, module, text in (("view", "view.viewer", "open a live window (glfw) on a scene"),
                                ("bench", "measure.bench.cli", "benchmark run time against error (Table 6.1 and more)"),
                                ("stress", "measure.stress_cli", "stress-test numerical stability on the GPU"),
-                               ("animate", "output.animate", "render a camera path (keyframes) to frames or a video")):
+                               ("animate", "output.animate", "render a camera path (keyframes) to frames or a video"),
+                               ("mesh", "output.mesh", "export the fractal's surface as a mesh (.stl, .ply, .glb, .obj)")):
         if argv is not None and name != named:
             sub.add_parser(name, help=text)        # listed in --help, not built
             continue

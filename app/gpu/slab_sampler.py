@@ -1,0 +1,53 @@
+"""The selected fractal's DE on a regular grid, one z-slab at a time (shaders/mesh_sample.comp): the
+mesh export's sampler. One slab of nx x ny floats lives on the GPU and one comes back per call, so a
+caller that keeps two slabs holds O(N^2) memory whatever the grid's depth."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from app.gpu.program import Program
+from app.gpu.shaders import SHADER_DIR
+from app.gpu.specialisation import de_defines
+from app.model import fractals
+from app.model.parameters import uniform_values
+from app.model.params import Scene
+
+#: shaders/mesh_sample.comp's work group (8 x 8)
+GROUP = 8
+
+
+class SlabSampler:
+    """DE at origin + step * (i, j, k) for i < nx, j < ny, one slab k per `slab(k)` call, as the
+    render passes compute it (the scene's fractal, its parameters and their specialisation)."""
+
+    def __init__(self, ctx, scene: Scene, origin, step: float, nx: int, ny: int, shader_dir=SHADER_DIR):
+        self.ctx, self.nx, self.ny = ctx, int(nx), int(ny)
+        self.program = Program(ctx, {"compute_shader": "mesh_sample.comp"},
+                               {**de_defines(scene), "FRACTAL": scene.fractal}, Path(shader_dir))
+        prog = self.program.glo
+        uniforms = {**uniform_values(scene.params), **fractals.radii(scene.fractal, scene.params),
+                    "uOrigin": tuple(float(x) for x in origin), "uStep": float(step), "uSize": (self.nx, self.ny)}
+        for name, value in uniforms.items():
+            if name in prog:            # a specialised build compiles some of them in
+                prog[name].value = value
+        self.buffer = ctx.buffer(reserve=4 * self.nx * self.ny)
+
+    def slab(self, k: int) -> np.ndarray:
+        """Slab k's DEs as float32 (nx, ny): [i, j] is the sample at origin + step * (i, j, k)."""
+        self.program.glo["uSlab"].value = int(k)
+        self.buffer.bind_to_storage_buffer(0)
+        self.program.glo.run((self.nx + GROUP - 1) // GROUP, (self.ny + GROUP - 1) // GROUP)
+        return np.frombuffer(self.buffer.read(), "f4").reshape(self.ny, self.nx).T.copy()
+
+    def release(self) -> None:
+        self.buffer.release()
+        self.program.release()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.release()

@@ -1,0 +1,274 @@
+"""`mandelbulb mesh`: the fractal's surface as a triangle mesh (.stl, .ply, .glb, .obj), for 3D printing.
+
+The DE is sampled on the GPU on an N^3 grid over the set's bounding box (or --box), one z-slab at a time
+(app/gpu/slab_sampler.py); scikit-image's marching cubes extracts the level set DE = level (docs/rendering/
+mesh.md derives it) from each pair of adjacent slabs, and the pairs are stitched on their shared plane:
+a vertex there lies on a grid edge of that plane, both pairs compute it from the same two samples in the
+same way, so its coordinates are bitwise equal and key the merge. Only two slabs are held at once; the
+triangles are collected and trimesh writes the file, atomically (app/output/atomic.py).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from app.errors import UserError
+from app.flags import flag_name
+from app.model.camera import pixel_angle
+from app.model.parameters import PARAMETERS
+from app.model.params import RenderParams, Scene, builtin_scenes, load_scene
+from app.output.atomic import AtomicFile, folder_of
+from app.reference import de as bulb
+from app.reference import mandelbox
+
+#: the files trimesh writes for us, by suffix
+MESH_SUFFIXES = (".stl", ".ply", ".glb", ".obj")
+#: the grid's points per side
+RESOLUTION_RANGE = (8, 4096)
+#: samples closer to the level than this (in voxels) are moved off it, so that every vertex lies strictly
+#: inside its grid edge: its coordinates then tell plane vertices from edge vertices exactly
+NUDGE = 1e-3
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Sample (i, j, k) lies at origin + step * (i, j, k), i < counts[0], j < counts[1], k < counts[2]."""
+    origin: tuple[float, float, float]
+    step: float
+    counts: tuple[int, int, int]
+
+    def world(self, ijk: np.ndarray) -> np.ndarray:
+        return np.asarray(self.origin) + self.step * ijk
+
+
+def level_per_voxel(scene: Scene) -> float:
+    """c in level = c x voxel: the renderer's hit threshold alpha t at the distance t where one pixel of
+    the scene's camera spans one voxel (t pixel_angle = voxel), i.e. alpha / pixel_angle."""
+    return scene.params.alpha / float(pixel_angle(scene.camera.fov, scene.height))
+
+
+#: outside the cube |p|_max <= 6 that holds the Mandelbox the DE is at least this times |p|_max - 6: measured
+#: 0.17 at 10 to 40 iterations over 400 000 random points out to 9 (tests/output/test_mesh.py checks it);
+#: below 10 iterations the DE is no lower bound there and the box's faces close the surface instead
+MANDELBOX_OUTSIDE_RATIO = 0.15
+
+
+def bounding_half_side(scene: Scene, resolution: int) -> float:
+    """Half the side a of a cube about the origin whose outermost samples all lie outside the level set.
+
+    Outside a ball or cube B holding the set the DE is at least q times the distance d beyond S, B's radius
+    or half side: the Mandelbulb's ball |p| > 1.05 R with q = 0.4 of |p| - R (app/reference/de.py's
+    HIT_BOUND_RATIO), the Mandelbox's cube |p|_max > 6 with q = MANDELBOX_OUTSIDE_RATIO. So DE < c h only
+    within max(B, S + c h / q), and one voxel more keeps the cube's faces outside: with h = 2 a / (N - 1),
+    a = max(S / (1 - k), B / (1 - 2 / (N - 1))), k = 2 (c / q + 1) / (N - 1)."""
+    c = level_per_voxel(scene)
+    if scene.fractal == "mandelbox":
+        size = bound = mandelbox.CUBE_HALF_SIDE
+        q = MANDELBOX_OUTSIDE_RATIO
+    else:
+        size = bulb.radii(scene.params.power, scene.params.bailout)["uBoundRadius"]
+        bound, q = size * bulb.BOUND_MARGIN, bulb.HIT_BOUND_RATIO
+    k = 2.0 * (c / q + 1.0) / (resolution - 1)
+    if k >= 0.5:
+        raise UserError(f"--resolution {resolution} is too coarse for this scene's level ({c:.2f} voxels): "
+                        f"give at least {math.ceil(4.0 * (c / q + 1.0)) + 2}")
+    return max(size / (1.0 - k), bound / (1.0 - 2.0 / (resolution - 1)))
+
+
+def make_grid(scene: Scene, resolution: int, box=None) -> Grid:
+    """Cubic voxels, `resolution` samples along the box's longest side."""
+    if box is None:
+        a = bounding_half_side(scene, resolution)
+        lo, hi = np.full(3, -a), np.full(3, a)
+    else:
+        lo, hi = np.asarray(box[:3], float), np.asarray(box[3:], float)
+    step = float((hi - lo).max()) / (resolution - 1)
+    counts = tuple(int(max(2, math.ceil((hi[i] - lo[i]) / step - 1e-9) + 1)) for i in range(3))
+    return Grid(tuple(float(x) for x in lo), step, counts)
+
+
+def _prepare(slab: np.ndarray, level: float, step: float, face: bool) -> np.ndarray:
+    """A slab ready for marching cubes: values within NUDGE voxels of the level moved above it, and the
+    grid's outer faces (its edge rows and columns, and the whole slab on the first and last planes) at
+    least one voxel above it, so that the surface is closed on the box."""
+    s = np.where(np.abs(slab - level) < NUDGE * step, np.float32(level + NUDGE * step), slab).astype("f4")
+    floor = np.float32(level + step)
+    if face:
+        return np.maximum(s, floor)
+    for edge in (s[0], s[-1], s[:, 0], s[:, -1]):
+        np.maximum(edge, floor, out=edge)
+    return s
+
+
+def _keys(xy: np.ndarray) -> np.ndarray:
+    """A plane vertex's exact float32 (x, y) as one integer."""
+    return np.ascontiguousarray(xy, dtype="f4").view("u8").ravel()
+
+
+def extract(slabs, grid: Grid, level: float, progress=None) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (world units, float64) and triangles of the level set of the field that `slabs(k)` gives
+    plane by plane (float32 (nx, ny)), marching cubes on each pair of adjacent planes."""
+    from skimage.measure import marching_cubes
+
+    nz = grid.counts[2]
+    verts, faces = [], []
+    count = 0
+    shared_keys = np.zeros(0, "u8")      # the last pair's vertices on its upper plane, sorted by key
+    shared_index = np.zeros(0, np.int64)
+    below = _prepare(slabs(0), level, grid.step, True)
+    for k in range(1, nz):
+        above = _prepare(slabs(k), level, grid.step, k == nz - 1)
+        block = np.stack([below, above], axis=2)
+        if progress:
+            progress(k)
+        below = above
+        if not block.min() < level < block.max():
+            shared_keys, shared_index = np.zeros(0, "u8"), np.zeros(0, np.int64)
+            continue
+        v, f, _, _ = marching_cubes(block, level, method="lewiner", gradient_direction="descent")
+        on_lower, on_upper = v[:, 2] == 0.0, v[:, 2] == 1.0
+        index = np.empty(len(v), np.int64)
+        keys = _keys(v[on_lower, :2])
+        at = np.searchsorted(shared_keys, keys)
+        at = np.minimum(at, max(len(shared_keys) - 1, 0))
+        if len(keys) and (len(shared_keys) == 0 or np.any(shared_keys[at] != keys)):
+            raise RuntimeError(f"mesh seam at plane {k - 1}: a vertex of the lower plane is missing above")
+        index[on_lower] = shared_index[at] if len(keys) else 0
+        fresh = ~on_lower
+        index[fresh] = count + np.arange(int(fresh.sum()))
+        count += int(fresh.sum())
+        verts.append(v[fresh].astype(np.float64) + (0.0, 0.0, k - 1))
+        faces.append(index[f])
+        upper_keys = _keys(v[on_upper, :2])
+        order = np.argsort(upper_keys)
+        shared_keys, shared_index = upper_keys[order], index[on_upper][order]
+        if len(np.unique(shared_keys)) != len(shared_keys):
+            raise RuntimeError(f"mesh seam at plane {k}: two vertices share a position")
+    if not verts:
+        return np.zeros((0, 3)), np.zeros((0, 3), np.int64)
+    return grid.world(np.concatenate(verts)), np.concatenate(faces)
+
+
+def sample_mesh(ctx, scene: Scene, grid: Grid, level: float, progress=None):
+    """The trimesh.Trimesh of the scene's fractal on `grid` at `level`, its DE sampled on the GPU."""
+    import trimesh
+
+    from app.gpu.slab_sampler import SlabSampler
+
+    with SlabSampler(ctx, scene, grid.origin, grid.step, grid.counts[0], grid.counts[1]) as sampler:
+        v, f = extract(sampler.slab, grid, level, progress)
+    return trimesh.Trimesh(v, f, process=False)
+
+
+def largest_part(mesh):
+    """The connected part with the most triangles (face adjacency through shared edges)."""
+    parts = mesh.split(only_watertight=False)
+    return max(parts, key=lambda m: len(m.faces)) if len(parts) else mesh
+
+
+# -- command --------------------------------------------------------------------------------------
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--scene", default="front",
+                   help=f"built-in scene ({', '.join(builtin_scenes())}) or path to a .json scene file: its fractal, "
+                        "parameters, and the camera whose pixel sets the level (docs/rendering/mesh.md)")
+    p.add_argument("--resolution", type=int, default=256,
+                   help=f"grid points along the box's longest side ({RESOLUTION_RANGE[0]}..{RESOLUTION_RANGE[1]}, "
+                        "default 256)")
+    p.add_argument("--out", required=True, help=f"the mesh file: {', '.join(MESH_SUFFIXES)}")
+    p.add_argument("--box", metavar="X0,Y0,Z0,X1,Y1,Z1",
+                   help="the part of space to mesh (default: a cube holding the whole set); the surface is "
+                        "closed on the box's faces")
+    p.add_argument("--largest", action="store_true", help="keep only the largest connected part (drops the dust)")
+    p.add_argument("--replace", action="store_true", help="replace an existing --out")
+    for spec in PARAMETERS.values():
+        if spec.name in ("power", "iterations", "bailout", "alpha"):
+            p.add_argument(flag_name(spec.name), dest=spec.name, metavar=spec.kind.__name__.upper(),
+                           help=f"{spec.meaning} [{spec.low}..{spec.high}, default: the scene's]")
+    p.add_argument("--gpu", type=int, default=0, help="EGL device index of the GPU to sample on")
+
+
+def parse_box(text: str):
+    try:
+        values = [float(x) for x in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != 6 or not all(math.isfinite(x) for x in values):
+        raise UserError(f"--box must be six numbers x0,y0,z0,x1,y1,z1, got {text!r}")
+    if not all(values[i] < values[i + 3] for i in range(3)):
+        raise UserError(f"--box must have x0 < x1, y0 < y1 and z0 < z1, got {text!r}")
+    return values
+
+
+def scene_of(args) -> Scene:
+    scene = load_scene(args.scene)
+    params = {f: getattr(scene.params, f) for f in RenderParams.__dataclass_fields__}
+    for name in ("power", "iterations", "bailout", "alpha"):
+        value = getattr(args, name, None)
+        if value is not None:
+            params[name] = PARAMETERS[name].check(value)
+    return dataclasses.replace(scene, params=RenderParams(**params))
+
+
+def check_out(out: Path, replace: bool) -> None:
+    if out.suffix.lower() not in MESH_SUFFIXES:
+        raise UserError(f"cannot write {str(out)!r}: --out takes a mesh file ({', '.join(MESH_SUFFIXES)})")
+    if out.is_dir():
+        raise UserError(f"cannot write {str(out)!r}: it is a folder")
+    if out.exists() and not replace:
+        raise UserError(f"{str(out)!r} exists; use --replace to replace it")
+    if not folder_of(out).is_dir():
+        raise UserError(f"cannot write to {str(out)!r}: folder {str(folder_of(out))!r} does not exist")
+
+
+def run(args) -> int:
+    out = Path(args.out)
+    check_out(out, args.replace)
+    lo, hi = RESOLUTION_RANGE
+    if not lo <= args.resolution <= hi:
+        raise UserError(f"--resolution must be in [{lo}, {hi}], got {args.resolution}")
+    box = parse_box(args.box) if args.box is not None else None
+    scene = scene_of(args)
+    try:
+        import skimage  # noqa: F401  (checked before the GPU starts)
+        import trimesh  # noqa: F401
+    except ImportError:
+        raise UserError("mesh export needs scikit-image and trimesh: pip install -e '.[mesh]'") from None
+    grid = make_grid(scene, args.resolution, box)
+    level = level_per_voxel(scene) * grid.step
+
+    from app.gpu.context import describe, headless_context
+    from app.progress import bar
+
+    ctx = headless_context(args.gpu)
+    started = time.perf_counter()
+    progress = bar(grid.counts[2] - 1, "mesh", "slab", disable=not sys.stderr.isatty())
+    try:
+        mesh = sample_mesh(ctx, scene, grid, level, lambda k: progress.update(1))
+    finally:
+        progress.close()
+    if args.largest:
+        mesh = largest_part(mesh)
+    if len(mesh.faces) == 0:
+        raise UserError("the box holds no surface: nothing to write (try the default box)")
+    existed = out.exists()
+    f = AtomicFile(out)
+    try:
+        mesh.export(f.tmp, file_type=out.suffix.lower()[1:])
+        f.commit()
+    except BaseException:
+        f.discard()
+        raise
+    seconds = time.perf_counter() - started
+    nx, ny, nz = grid.counts
+    print(f"{'replaced' if existed else 'wrote'} {out} ({len(mesh.vertices)} vertices, {len(mesh.faces)} triangles, "
+          f"{'watertight' if mesh.is_watertight else 'not watertight'}; {nx}x{ny}x{nz} grid of {grid.step:.4g}, "
+          f"level {level:.4g}; {seconds:.2f} s on {describe(ctx)})")
+    return 0
