@@ -46,6 +46,7 @@ nav:
       - The riding test: riding-test.md
       - The DE's far field: de-far-field.md
       - Deep zoom: rendering/deep-zoom.md
+      - Mesh export: rendering/mesh.md
       - Double precision: double-precision.md
       - Stills, antialiasing, the look: stills.md
       - AO, exhausted rays, refined hits: ao.md

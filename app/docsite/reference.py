@@ -223,6 +223,8 @@ DEPENDENCY_LICENCES: dict[str, tuple[str, tuple[str, ...]]] = {
     "ray": ("Apache-2.0", ("Apache 2.0", "Apache-2.0", "Apache Software License")),
     "matplotlib": ("PSF-based matplotlib licence", ("Python Software Foundation License", "matplotlib")),
     "flip-evaluator": ("BSD-3-Clause", ("BSD",)),
+    "scikit-image": ("BSD-3-Clause (a few files BSD-2-Clause or MIT)", ("BSD-3-Clause",)),
+    "trimesh": ("MIT", ("MIT",)),
     "pytest": ("MIT", ("MIT",)),
     "pytest-xvfb": ("MIT", ("MIT",)),
     "hypothesis": ("MPL-2.0", ("MPL-2.0",)),

@@ -185,7 +185,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, help=f"the mesh file: {', '.join(MESH_SUFFIXES)}")
     p.add_argument("--box", metavar="X0,Y0,Z0,X1,Y1,Z1",
                    help="the part of space to mesh (default: a cube holding the whole set); the surface is "
-                        "closed on the box's faces")
+                        "closed on the box's faces (write --box=-1,... when it starts with a minus)")
     p.add_argument("--largest", action="store_true", help="keep only the largest connected part (drops the dust)")
     p.add_argument("--replace", action="store_true", help="replace an existing --out")
     for spec in PARAMETERS.values():
