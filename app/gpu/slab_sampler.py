@@ -1,6 +1,7 @@
 """The selected fractal's DE on a regular grid, one z-slab at a time (shaders/mesh_sample.comp): the
 mesh export's sampler. One slab of nx x ny floats lives on the GPU and one comes back per call, so a
-caller that keeps two slabs holds O(N^2) memory whatever the grid's depth."""
+caller that keeps two slabs holds O(N^2) memory whatever the grid's depth. And the orbit trap's colour
+at a mesh's vertices (shaders/mesh_colour.comp)."""
 
 from __future__ import annotations
 
@@ -17,6 +18,8 @@ from app.model.params import Scene
 
 #: shaders/mesh_sample.comp's work group (8 x 8)
 GROUP = 8
+#: points per dispatch of shaders/mesh_colour.comp (64 a work group, well below 65535 groups)
+COLOUR_CHUNK = 1 << 20
 
 
 class SlabSampler:
@@ -51,3 +54,33 @@ class SlabSampler:
 
     def __exit__(self, *exc):
         self.release()
+
+
+def vertex_albedo(ctx, scene: Scene, points, shader_dir=SHADER_DIR) -> np.ndarray:
+    """The artist look's orbit-trap albedo (linear RGB in (0, 1], float32 (n, 3)) at `points` (n, 3), as
+    the render passes colour a hit there (shaders/orbit_trap.glsl)."""
+    program = Program(ctx, {"compute_shader": "mesh_colour.comp"},
+                      {**de_defines(scene), "FRACTAL": scene.fractal, "ORBIT_TRAP_COLOUR": True}, Path(shader_dir))
+    prog = program.glo
+    for name, value in {**uniform_values(scene.params), **fractals.radii(scene.fractal, scene.params)}.items():
+        if name in prog:
+            prog[name].value = value
+    points = np.asarray(points)
+    out = np.empty((len(points), 3), "f4")
+    inp = ctx.buffer(reserve=16 * min(COLOUR_CHUNK, max(1, len(points))))
+    res = ctx.buffer(reserve=16 * min(COLOUR_CHUNK, max(1, len(points))))
+    try:
+        inp.bind_to_storage_buffer(0)
+        res.bind_to_storage_buffer(1)
+        for start in range(0, len(points), COLOUR_CHUNK):
+            chunk = np.zeros((min(COLOUR_CHUNK, len(points) - start), 4), "f4")
+            chunk[:, :3] = points[start:start + len(chunk)]
+            inp.write(chunk.tobytes())
+            prog["uCount"].value = len(chunk)
+            prog.run((len(chunk) + 63) // 64)
+            out[start:start + len(chunk)] = np.frombuffer(res.read(size=16 * len(chunk)), "f4").reshape(-1, 4)[:, :3]
+    finally:
+        inp.release()
+        res.release()
+        program.release()
+    return out

@@ -5,7 +5,8 @@ The DE is sampled on the GPU on an N^3 grid over the set's bounding box (or --bo
 mesh.md derives it) from each pair of adjacent slabs, and the pairs are stitched on their shared plane:
 a vertex there lies on a grid edge of that plane, both pairs compute it from the same two samples in the
 same way, so its coordinates are bitwise equal and key the merge. Only two slabs are held at once; the
-triangles are collected and trimesh writes the file, atomically (app/output/atomic.py).
+triangles are collected and trimesh writes the file, atomically (app/output/atomic.py), with vertex colours
+from the orbit trap for PLY and GLB.
 """
 
 from __future__ import annotations
@@ -31,6 +32,9 @@ from app.reference import mandelbox
 
 #: the files trimesh writes for us, by suffix
 MESH_SUFFIXES = (".stl", ".ply", ".glb", ".obj")
+#: the files that carry vertex colours (and get them by default): PLY as sRGB bytes, what viewers show;
+#: glTF's COLOR_0 is linear by its specification
+COLOUR_SUFFIXES = (".ply", ".glb")
 #: the grid's points per side
 RESOLUTION_RANGE = (8, 4096)
 #: samples closer to the level than this (in voxels) are moved off it, so that every vertex lies strictly
@@ -168,6 +172,22 @@ def sample_mesh(ctx, scene: Scene, grid: Grid, level: float, progress=None):
     return trimesh.Trimesh(v, f, process=False)
 
 
+def vertex_colours(ctx, scene: Scene, mesh, level: float, suffix: str) -> np.ndarray:
+    """RGBA bytes (n, 4) of the artist look's orbit-trap albedo beneath each vertex: at the vertex moved
+    inwards along its normal by the level, near the set's own surface that the renderer colours (on the
+    shell itself, a level of several voxels away, the orbits escape at once and give one colour).
+    sRGB-encoded for PLY, linear for glTF (COLOUR_SUFFIXES)."""
+    from app.gpu.slab_sampler import vertex_albedo
+
+    beneath = mesh.vertices - level * mesh.vertex_normals
+    c = np.clip(vertex_albedo(ctx, scene, beneath).astype(np.float64), 0.0, 1.0)
+    if suffix == ".ply":
+        c = np.where(c >= 0.0031308, 1.055 * c ** (1 / 2.4) - 0.055, 12.92 * c)     # IEC 61966-2-1
+    rgba = np.full((len(c), 4), 255, np.uint8)
+    rgba[:, :3] = np.round(255 * c).astype(np.uint8)
+    return rgba
+
+
 def largest_part(mesh):
     """The connected part with the most triangles (face adjacency through shared edges)."""
     parts = mesh.split(only_watertight=False)
@@ -188,6 +208,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "closed on the box's faces (write --box=-1,... when it starts with a minus)")
     p.add_argument("--largest", action="store_true", help="keep only the largest connected part (drops the dust)")
     p.add_argument("--replace", action="store_true", help="replace an existing --out")
+    p.add_argument("--colour", action=argparse.BooleanOptionalAction, default=None,
+                   help="vertex colours from the orbit trap, as the artist look colours the surface (PLY and GLB "
+                        "only; default: on for them)")
     for spec in PARAMETERS.values():
         if spec.name in ("power", "iterations", "bailout", "alpha"):
             p.add_argument(flag_name(spec.name), dest=spec.name, metavar=spec.kind.__name__.upper(),
@@ -235,6 +258,10 @@ def run(args) -> int:
     if not lo <= args.resolution <= hi:
         raise UserError(f"--resolution must be in [{lo}, {hi}], got {args.resolution}")
     box = parse_box(args.box) if args.box is not None else None
+    suffix = out.suffix.lower()
+    if args.colour and suffix not in COLOUR_SUFFIXES:
+        raise UserError(f"a {suffix} file holds no vertex colours: --colour needs {' or '.join(COLOUR_SUFFIXES)}")
+    colour = suffix in COLOUR_SUFFIXES if args.colour is None else args.colour
     scene = scene_of(args)
     try:
         import skimage  # noqa: F401  (checked before the GPU starts)
@@ -258,10 +285,12 @@ def run(args) -> int:
         mesh = largest_part(mesh)
     if len(mesh.faces) == 0:
         raise UserError("the box holds no surface: nothing to write (try the default box)")
+    if colour:
+        mesh.visual.vertex_colors = vertex_colours(ctx, scene, mesh, level, suffix)
     existed = out.exists()
     f = AtomicFile(out)
     try:
-        mesh.export(f.tmp, file_type=out.suffix.lower()[1:])
+        mesh.export(f.tmp, file_type=suffix[1:])
         f.commit()
     except BaseException:
         f.discard()
@@ -269,6 +298,6 @@ def run(args) -> int:
     seconds = time.perf_counter() - started
     nx, ny, nz = grid.counts
     print(f"{'replaced' if existed else 'wrote'} {out} ({len(mesh.vertices)} vertices, {len(mesh.faces)} triangles, "
-          f"{'watertight' if mesh.is_watertight else 'not watertight'}; {nx}x{ny}x{nz} grid of {grid.step:.4g}, "
+          f"{'watertight' if mesh.is_watertight else 'not watertight'}{', coloured' if colour else ''}; {nx}x{ny}x{nz} grid of {grid.step:.4g}, "
           f"level {level:.4g}; {seconds:.2f} s on {describe(ctx)})")
     return 0

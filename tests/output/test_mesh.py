@@ -161,6 +161,19 @@ def test_the_command_writes_each_format(tmp_path, suffix):
     assert sorted(os.listdir(tmp_path)) == [out.name]       # no temporary file left
 
 
+def test_ply_and_glb_carry_the_orbit_trap_colours_unless_no_colour(tmp_path):
+    for suffix in (".ply", ".glb"):
+        out = tmp_path / f"bulb{suffix}"
+        code, text, _ = run(["mesh", "--resolution", "40", "--out", str(out)])
+        assert code == 0 and "coloured" in text
+        colours = trimesh.load(out, force="mesh").visual.vertex_colors
+        assert len(np.unique(colours[:, :3], axis=0)) > 50
+    out = tmp_path / "plain.ply"
+    code, text, _ = run(["mesh", "--resolution", "40", "--out", str(out), "--no-colour"])
+    assert code == 0 and "coloured" not in text
+    assert len(np.unique(trimesh.load(out).visual.vertex_colors, axis=0)) == 1      # trimesh's default grey
+
+
 def test_an_existing_file_is_refused_unless_replace(tmp_path):
     out = tmp_path / "bulb.stl"
     out.write_text("old")
@@ -181,6 +194,7 @@ def test_an_existing_file_is_refused_unless_replace(tmp_path):
     (["--out", "x.stl", "--power", "nan"], "power"),
     (["--out", "x.stl", "--scene", "no-such-scene"], "no-such-scene"),
     (["--out", "x.stl", "--box", "5,5,5,6,6,6"], "no surface"),
+    (["--out", "x.stl", "--colour"], "holds no vertex colours"),
 ])
 def test_bad_input_is_one_line(tmp_path, monkeypatch, extra, needle):
     monkeypatch.chdir(tmp_path)
