@@ -225,6 +225,7 @@ DEPENDENCY_LICENCES: dict[str, tuple[str, tuple[str, ...]]] = {
     "flip-evaluator": ("BSD-3-Clause", ("BSD",)),
     "scikit-image": ("BSD-3-Clause (a few files BSD-2-Clause or MIT)", ("BSD-3-Clause",)),
     "trimesh": ("MIT", ("MIT",)),
+    "fast-simplification": ("MIT", ("MIT",)),
     "pytest": ("MIT", ("MIT",)),
     "pytest-xvfb": ("MIT", ("MIT",)),
     "hypothesis": ("MPL-2.0", ("MPL-2.0",)),

@@ -42,6 +42,11 @@ RESOLUTION_RANGE = (8, 4096)
 NUDGE = 1e-3
 
 
+#: fast-simplification's aggression (0..10): its default 7 left a non-manifold edge decimating the 128^3 front
+#: mesh to 50 000 triangles, 5 kept it watertight down to 8 000 (and 4 and 3 too; 3 stopped short at 10 472)
+DECIMATION_AGGRESSION = 5
+
+
 @dataclass(frozen=True)
 class Grid:
     """Sample (i, j, k) lies at origin + step * (i, j, k), i < counts[0], j < counts[1], k < counts[2]."""
@@ -188,6 +193,12 @@ def vertex_colours(ctx, scene: Scene, mesh, level: float, suffix: str) -> np.nda
     return rgba
 
 
+def decimate(mesh, max_triangles: int):
+    """At most `max_triangles` triangles, by quadric error decimation (trimesh's, through the
+    fast-simplification package), at DECIMATION_AGGRESSION."""
+    return mesh.simplify_quadric_decimation(face_count=max_triangles, aggression=DECIMATION_AGGRESSION)
+
+
 def largest_part(mesh):
     """The connected part with the most triangles (face adjacency through shared edges)."""
     parts = mesh.split(only_watertight=False)
@@ -207,6 +218,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="the part of space to mesh (default: a cube holding the whole set); the surface is "
                         "closed on the box's faces (write --box=-1,... when it starts with a minus)")
     p.add_argument("--largest", action="store_true", help="keep only the largest connected part (drops the dust)")
+    p.add_argument("--max-triangles", type=int, metavar="K",
+                   help="decimate to at most K triangles (quadric error, trimesh with fast-simplification; "
+                        "a budget far below the grid's count may leave the mesh not watertight, which is said)")
     p.add_argument("--replace", action="store_true", help="replace an existing --out")
     p.add_argument("--colour", action=argparse.BooleanOptionalAction, default=None,
                    help="vertex colours from the orbit trap, as the artist look colours the surface (PLY and GLB "
@@ -262,12 +276,17 @@ def run(args) -> int:
     if args.colour and suffix not in COLOUR_SUFFIXES:
         raise UserError(f"a {suffix} file holds no vertex colours: --colour needs {' or '.join(COLOUR_SUFFIXES)}")
     colour = suffix in COLOUR_SUFFIXES if args.colour is None else args.colour
+    if args.max_triangles is not None and args.max_triangles < 4:
+        raise UserError(f"--max-triangles must be at least 4, got {args.max_triangles}")
     scene = scene_of(args)
     try:
         import skimage  # noqa: F401  (checked before the GPU starts)
         import trimesh  # noqa: F401
+        if args.max_triangles is not None:
+            import fast_simplification  # noqa: F401
     except ImportError:
-        raise UserError("mesh export needs scikit-image and trimesh: pip install -e '.[mesh]'") from None
+        raise UserError("mesh export needs scikit-image and trimesh, --max-triangles fast-simplification too: "
+                        "pip install -e '.[mesh]'") from None
     grid = make_grid(scene, args.resolution, box)
     level = level_per_voxel(scene) * grid.step
 
@@ -285,6 +304,11 @@ def run(args) -> int:
         mesh = largest_part(mesh)
     if len(mesh.faces) == 0:
         raise UserError("the box holds no surface: nothing to write (try the default box)")
+    if args.max_triangles is not None and len(mesh.faces) > args.max_triangles:
+        mesh = decimate(mesh, args.max_triangles)
+        if not mesh.is_watertight:
+            print(f"mandelbulb: warning: decimated to {len(mesh.faces)} triangles the mesh is not watertight: a larger "
+                  "--max-triangles (or a smaller --resolution) keeps it closed", file=sys.stderr)
     if colour:
         mesh.visual.vertex_colors = vertex_colours(ctx, scene, mesh, level, suffix)
     existed = out.exists()

@@ -143,6 +143,14 @@ def test_largest_keeps_the_part_with_most_triangles(front):
     assert len(big.faces) == len(m.faces) and big.is_watertight and big.bounds[1, 0] < 2.0
 
 
+def test_decimation_keeps_the_budget_the_closure_and_the_volume(front):
+    *_, m = front
+    small = mesh.decimate(m, 5000)
+    assert 4000 < len(small.faces) <= 5000
+    assert small.is_watertight and small.is_winding_consistent
+    assert small.volume == pytest.approx(m.volume, rel=0.02)
+
+
 # -- the command ------------------------------------------------------------------------------------
 def run(argv):
     err, out = io.StringIO(), io.StringIO()
@@ -180,8 +188,9 @@ def test_an_existing_file_is_refused_unless_replace(tmp_path):
     code, _, lines = run(["mesh", "--resolution", "40", "--out", str(out)])
     assert code == 2 and lines == [f"mandelbulb: error: {str(out)!r} exists; use --replace to replace it"]
     assert out.read_text() == "old"
-    code, text, _ = run(["mesh", "--resolution", "40", "--out", str(out), "--replace", "--largest"])
-    assert code == 0 and text.startswith("replaced") and len(trimesh.load(out).faces) > 0
+    code, text, _ = run(["mesh", "--resolution", "40", "--out", str(out), "--replace", "--largest", "--max-triangles",
+                         "2000"])
+    assert code == 0 and text.startswith("replaced") and 1000 < len(trimesh.load(out).faces) <= 2000
 
 
 @pytest.mark.parametrize("extra, needle", [
@@ -195,6 +204,7 @@ def test_an_existing_file_is_refused_unless_replace(tmp_path):
     (["--out", "x.stl", "--scene", "no-such-scene"], "no-such-scene"),
     (["--out", "x.stl", "--box", "5,5,5,6,6,6"], "no surface"),
     (["--out", "x.stl", "--colour"], "holds no vertex colours"),
+    (["--out", "x.stl", "--max-triangles", "2"], "at least 4"),
 ])
 def test_bad_input_is_one_line(tmp_path, monkeypatch, extra, needle):
     monkeypatch.chdir(tmp_path)
