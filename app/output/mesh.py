@@ -149,7 +149,7 @@ def extract(slabs, grid: Grid, level: float, progress=None) -> tuple[np.ndarray,
         at = np.searchsorted(shared_keys, keys)
         at = np.minimum(at, max(len(shared_keys) - 1, 0))
         if len(keys) and (len(shared_keys) == 0 or np.any(shared_keys[at] != keys)):
-            raise RuntimeError(f"mesh seam at plane {k - 1}: a vertex of the lower plane is missing above")
+            raise RuntimeError(f"mesh seam at plane {k - 1}: a vertex there has no twin in the pair below")
         index[on_lower] = shared_index[at] if len(keys) else 0
         fresh = ~on_lower
         index[fresh] = count + np.arange(int(fresh.sum()))

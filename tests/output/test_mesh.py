@@ -30,6 +30,30 @@ def front(gl_context):
     return scene, grid, level, mesh.sample_mesh(gl_context, scene, grid, level)
 
 
+def test_the_stitched_pairs_are_marching_cubes_on_the_whole_grid():
+    """A field with a saddle and two blobs, extracted pair of planes by pair, gives the vertices and
+    triangles scikit-image gives on the whole array at once: the seams add and lose nothing."""
+    from skimage.measure import marching_cubes
+
+    grid = mesh.Grid((-1.0, -1.0, -1.0), 2.0 / 30, (31, 29, 27))
+    i, j, k = np.meshgrid(*(np.arange(n) for n in grid.counts), indexing="ij")
+    p = grid.world(np.stack([i, j, k], axis=-1))
+    field = np.minimum(np.linalg.norm(p - (0.3, 0, 0), axis=-1), np.linalg.norm(p + (0.3, 0.1, 0), axis=-1)) - 0.4
+    field = (field + 0.1 * np.sin(7 * p[..., 2])).astype("f4")
+    level = 0.05
+    v, f = mesh.extract(lambda n: field[:, :, n], grid, level)
+    prepared = np.stack([mesh._prepare(field[:, :, n], level, grid.step, n in (0, grid.counts[2] - 1))
+                         for n in range(grid.counts[2])], axis=2)
+    wv, wf, _, _ = marching_cubes(prepared, level, method="lewiner", gradient_direction="descent")
+    assert len(v) == len(wv) and len(f) == len(wf)
+    def rows(a):
+        a = np.round(a, 4)
+        return a[np.lexsort(a.T[::-1])]
+    assert np.allclose(rows((v - np.asarray(grid.origin)) / grid.step), rows(wv.astype("f8")), atol=2e-4)
+    stitched = trimesh.Trimesh(v, f, process=False)
+    assert stitched.is_watertight and stitched.volume > 0
+
+
 def test_the_bulb_is_watertight_oriented_and_without_degenerate_triangles(front):
     *_, m = front
     assert len(m.faces) > 10000
