@@ -322,6 +322,6 @@ def run(args) -> int:
     seconds = time.perf_counter() - started
     nx, ny, nz = grid.counts
     print(f"{'replaced' if existed else 'wrote'} {out} ({len(mesh.vertices)} vertices, {len(mesh.faces)} triangles, "
-          f"{'watertight' if mesh.is_watertight else 'not watertight'}{', coloured' if colour else ''}; {nx}x{ny}x{nz} grid of {grid.step:.4g}, "
-          f"level {level:.4g}; {seconds:.2f} s on {describe(ctx)})")
+          f"{'watertight' if mesh.is_watertight else 'not watertight'}{', coloured' if colour else ''}; "
+          f"{nx}x{ny}x{nz} grid of {grid.step:.4g}, level {level:.4g}; {seconds:.2f} s on {describe(ctx)})")
     return 0

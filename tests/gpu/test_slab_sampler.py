@@ -42,8 +42,8 @@ def orbit_trap_albedo(points, params):
         zn = (r ** p)[:, None] * np.stack([np.sin(p * theta) * np.cos(p * phi), np.sin(p * phi) * np.sin(p * theta),
                                            np.cos(p * theta)], axis=1) + points
         z = np.where(live[:, None], zn, z)
-        trap = np.where(live[:, None], np.minimum(trap, np.concatenate([np.abs(z), np.sum(z * z, axis=1, keepdims=True)],
-                                                                      axis=1)), trap)
+        visit = np.concatenate([np.abs(z), np.sum(z * z, axis=1, keepdims=True)], axis=1)
+        trap = np.where(live[:, None], np.minimum(trap, visit), trap)
 
     def mix(a, b, t):
         return a + (np.asarray(b) - a) * np.clip(t, 0, 1)[:, None]
