@@ -7,13 +7,9 @@ Each tile is the same part of the same image (`Renderer.render(scene, origin=...
 whole image, the acceleration blocks of the whole image, since tile origins are multiples of the
 block size), so a poster equals the untiled render pixel for pixel, and its PNG byte for byte.
 
-The checkpoint (`TileStore`) is a folder beside the output, `.NAME.DIGEST.poster`: DIGEST is a hash
-of everything the file's bytes depend on (`poster_settings`: the scene with its size and look, the
-tile, the format, the precision). Each finished tile is written there as a raw .npy
-file under a temporary name and renamed, so a tile file is complete or absent; the folder also holds
-the output file while it is written, and a lock (flock, released by the kernel when the process dies)
-so that two runs never share it. The next run of the same poster resumes from it; a checkpoint of the
-same output with other settings is removed, with one line on stderr. A finished poster moves its file
+The checkpoint (app/output/poster_checkpoint.py's `TileStore`) is a folder beside the output,
+`.NAME.DIGEST.poster`, holding every finished tile: the next run of the same poster resumes from it. A
+finished poster moves its file
 into place and removes the folder: nothing is left behind. The checkpoint takes the raw size of the
 finished tiles on disk (3 bytes a pixel for PNG, 24 for EXR), in the output's folder.
 
@@ -37,11 +33,7 @@ the memory to a row of tiles.
 from __future__ import annotations
 
 import contextlib
-import fcntl
-import hashlib
-import json
 import os
-import shutil
 import signal
 import sys
 import time
@@ -53,16 +45,12 @@ import OpenImageIO as oiio
 from app.errors import UserError
 from app.model.look import describe_look
 from app.model.params import Scene
-from app.output.atomic import folder_of, write_text
+from app.output.atomic import folder_of
 from app.output.black_view import ViewCheck
 from app.output.images import ImageError, image_format, image_spec
-from app.output.tasks import tile_pixels
+from app.output.poster_checkpoint import TileStore, poster_settings, remove_path  # noqa: F401 (importable here)
+from app.output.tasks import tile_grid, tile_pixels  # noqa: F401 (importable here)
 
-#: the layout of a checkpoint folder (part of its digest: a new layout never resumes an old one)
-CHECKPOINT_LAYOUT = 1
-CHECKPOINT_SUFFIX = ".poster"
-MANIFEST = "poster.json"
-LOCK = "lock"
 #: EXR file tiles: the largest side up to this that divides the poster tile's
 EXR_TILE_MAX = 128
 #: ... unless that is below this (a poster tile of 3 x a prime): then the poster tile is the file tile
@@ -74,12 +62,6 @@ def tile_size(tile: tuple[int, int], block: int) -> tuple[int, int]:
     return max(block, tile[0] // block * block), max(block, tile[1] // block * block)
 
 
-def tile_grid(width: int, height: int, tile: tuple[int, int]) -> list[tuple[int, int, int, int]]:
-    """(x0, y0, x1, y1) of every tile, row by row from the top."""
-    tw, th = tile
-    return [(x0, y0, min(x0 + tw, width), min(y0 + th, height))
-            for y0 in range(0, height, th) for x0 in range(0, width, tw)]
-
 
 def exr_tile(tile: tuple[int, int]) -> tuple[int, int]:
     """The EXR file's tile for poster tiles of `tile`: each side the largest divisor of the poster
@@ -89,199 +71,6 @@ def exr_tile(tile: tuple[int, int]) -> tuple[int, int]:
         d = next(d for d in range(min(n, EXR_TILE_MAX), 0, -1) if n % d == 0)
         return d if d >= min(n, EXR_TILE_MIN) else n
     return side(tile[0]), side(tile[1])
-
-
-def poster_settings(scene: Scene, tile: tuple[int, int], fmt: str, precision: str = "float") -> dict:
-    """Everything a poster's tiles and file depend on: its checkpoint resumes only the same."""
-    return {"layout": CHECKPOINT_LAYOUT, "scene": json.loads(scene.to_json()), "tile": list(tile), "format": fmt,
-            "precision": precision}
-
-
-def settings_digest(settings: dict) -> str:
-    return hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
-
-
-# -- the checkpoint --------------------------------------------------------------------------------
-class TileStore:
-    """A poster's checkpoint folder: its finished tiles (`done`, `save`, `load`), the partial output
-    file (`partial`) and its lock. `open` finds, resumes or removes earlier ones."""
-
-    def __init__(self, folder: Path, lock_fd: int, rects, fmt: str, done: set):
-        self.folder, self._lock, self.fmt = folder, lock_fd, fmt
-        self.rects = {(r[0], r[1]): tuple(r) for r in rects}
-        self.done = done
-        self.resumed = len(done)
-        self.partial = folder / f"partial.{fmt}"
-
-    @classmethod
-    def open(cls, out, settings: dict, say=None) -> "TileStore":
-        """The checkpoint of `out` for `settings`: resumed where one is left (say() tells how many tiles
-        it holds), else new; a left-over checkpoint of `out` with other settings is removed (say()
-        names it). Raises UserError when another process holds this one."""
-        out = Path(out)
-        say = say or (lambda text: None)
-        digest = settings_digest(settings)
-        parent = folder_of(out)
-        folder = parent / _checkpoint_name(out.name, digest)
-        scene = settings["scene"]
-        rects = tile_grid(scene["width"], scene["height"], tuple(settings["tile"]))
-        for other in sorted(parent.glob(f".*{CHECKPOINT_SUFFIX}")):
-            if other != folder and other.is_dir() and _output_of(other) == out.name:
-                _remove_unused(other, out, say)
-        try:
-            folder.mkdir()
-            fresh = True
-        except FileExistsError:
-            fresh = False
-        except OSError as e:
-            raise ImageError(f"cannot write {str(out)!r}: {e.strerror or e}") from None
-        lock_fd = _lock(folder)
-        if lock_fd is None:
-            raise UserError(f"another mandelbulb is rendering this poster to {str(out)!r} (its checkpoint "
-                            f"{str(folder)!r} is in use)")
-        store = cls(folder, lock_fd, rects, settings["format"], set())
-        if fresh or _read_manifest(folder).get("settings") != settings:
-            store._clear()
-            write_text(folder / MANIFEST, json.dumps({"mandelbulb_poster_checkpoint": CHECKPOINT_LAYOUT,
-                                                      "output": out.name, "digest": digest, "tiles": len(rects),
-                                                      "settings": settings}, indent=1) + "\n")
-        else:
-            store._find_tiles()
-            if store.done:
-                say(f"resuming {out} from its checkpoint {folder.name}: {len(store.done)} of {len(rects)} tiles "
-                    f"are done")
-        return store
-
-    def _find_tiles(self) -> None:
-        """The tile files that are complete and of the right shape; anything else of an earlier run
-        (temporary files, the partial output) is removed."""
-        pixel = image_spec(1, 1, self.fmt)
-        dtype, channels = (np.uint8 if self.fmt == "png" else np.float32), pixel.nchannels
-        for path in self.folder.iterdir():
-            if path.name in (MANIFEST, LOCK):
-                continue
-            rect = self._rect_of(path.name)
-            if rect is not None:
-                x0, y0, x1, y1 = rect
-                with contextlib.suppress(Exception), open(path, "rb") as f:
-                    read_header = {(1, 0): np.lib.format.read_array_header_1_0,
-                                   (2, 0): np.lib.format.read_array_header_2_0}[np.lib.format.read_magic(f)]
-                    shape, fortran, kind = read_header(f)
-                    if shape == (y1 - y0, x1 - x0, channels) and kind == np.dtype(dtype) and not fortran and \
-                            path.stat().st_size == f.tell() + int(np.prod(shape)) * kind.itemsize:
-                        self.done.add(rect)
-                        continue
-            _remove(path)
-        self.resumed = len(self.done)
-
-    def _rect_of(self, name: str):
-        stem, _, ext = name.partition(".")
-        x0, _, y0 = stem.partition("-")
-        if ext != "npy" or not (x0.isdigit() and y0.isdigit()):
-            return None
-        return self.rects.get((int(x0), int(y0)))
-
-    def _clear(self) -> None:
-        for path in self.folder.iterdir():
-            if path.name != LOCK:
-                _remove(path)
-        self.done.clear()
-        self.resumed = 0
-
-    def _tile_path(self, rect) -> Path:
-        return self.folder / f"{rect[0]}-{rect[1]}.npy"
-
-    def save(self, rect, pixels: np.ndarray) -> None:
-        """The tile into the checkpoint: written under a temporary name and renamed, complete or absent."""
-        path = self._tile_path(rect)
-        tmp = path.with_name(path.name + ".tmp")
-        try:
-            with open(tmp, "wb") as f:
-                np.save(f, np.ascontiguousarray(pixels), allow_pickle=False)
-            os.replace(tmp, path)
-        except OSError as e:
-            _remove(tmp)
-            raise ImageError(f"cannot write the checkpoint {str(path)!r}: {e.strerror or e}") from None
-        self.done.add(tuple(rect))
-
-    def load(self, rect) -> np.ndarray:
-        return np.load(self._tile_path(rect), allow_pickle=False)
-
-    def release(self) -> None:
-        """Unlock, keeping the folder for the next run."""
-        if self._lock is not None:
-            os.close(self._lock)
-            self._lock = None
-
-    def remove(self) -> None:
-        self.release()
-        shutil.rmtree(self.folder, ignore_errors=True)
-
-
-def _checkpoint_name(output_name: str, digest: str) -> str:
-    """`.NAME.DIGEST.poster`, NAME shortened to what the file system allows in one name."""
-    name = output_name
-    while len(os.fsencode(f".{name}.{digest}{CHECKPOINT_SUFFIX}")) > 255:
-        name = name[:-1]
-    return f".{name}.{digest}{CHECKPOINT_SUFFIX}"
-
-
-def _read_manifest(folder: Path) -> dict:
-    try:
-        data = json.loads((folder / MANIFEST).read_text())
-        return data if isinstance(data, dict) else {}
-    except (OSError, ValueError):
-        return {}
-
-
-def _output_of(folder: Path) -> str | None:
-    """The output a checkpoint folder belongs to: its manifest's, else the one its name begins with
-    (a run killed before it wrote the manifest)."""
-    output = _read_manifest(folder).get("output")
-    if isinstance(output, str):
-        return output
-    name = folder.name[1:-len(CHECKPOINT_SUFFIX)]
-    return name.rpartition(".")[0] or None
-
-
-def _remove_unused(folder: Path, out: Path, say) -> None:
-    """A checkpoint of `out` with other settings: removed unless a running process holds it."""
-    lock_fd = _lock(folder)
-    if lock_fd is None:
-        return              # another run is writing another poster to the same file: its business
-    manifest = _read_manifest(folder)
-    tiles = sum(1 for p in folder.glob("*.npy"))
-    try:
-        shutil.rmtree(folder)
-    except OSError as e:
-        raise ImageError(f"cannot remove the old checkpoint {str(folder)!r}: {e.strerror or e}") from None
-    finally:
-        os.close(lock_fd)
-    say(f"removed {folder.name}, the checkpoint of an earlier poster to {out.name} with other settings "
-        f"({tiles} of {manifest.get('tiles', '?')} tiles)")
-
-
-def _lock(folder: Path) -> int | None:
-    """An exclusive lock on the folder (the kernel drops it when the process ends, however it ends);
-    None where another process holds it."""
-    try:
-        fd = os.open(folder / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
-    except OSError as e:
-        raise ImageError(f"cannot write the checkpoint {str(folder)!r}: {e.strerror or e}") from None
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
-        os.close(fd)
-        return None
-    return fd
-
-
-def _remove(path: Path) -> None:
-    with contextlib.suppress(FileNotFoundError):
-        if path.is_dir() and not path.is_symlink():
-            shutil.rmtree(path)
-        else:
-            path.unlink()
 
 
 @contextlib.contextmanager
@@ -405,7 +194,7 @@ class PosterWriter:
             with _quiet_stderr(), contextlib.suppress(Exception):
                 self.out.close()
             self.out = None
-        _remove(self.store.partial)
+        remove_path(self.store.partial)
         if keep_tiles and self.store.done:
             self.store.release()
         else:

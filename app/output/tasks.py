@@ -43,3 +43,10 @@ def tile_pixels(renderer, scene: Scene, rect, fmt: str, check=None) -> np.ndarra
     if check is not None:
         check.add(frame, origin=(x0, y0))
     return file_pixels(frame, fmt)
+
+
+def tile_grid(width: int, height: int, tile: tuple[int, int]) -> list[tuple[int, int, int, int]]:
+    """(x0, y0, x1, y1) of every tile, row by row from the top."""
+    tw, th = tile
+    return [(x0, y0, min(x0 + tw, width), min(y0 + th, height))
+            for y0 in range(0, height, th) for x0 in range(0, width, tw)]
