@@ -159,18 +159,22 @@ def tile_task(scene, rect, fmt: str, fallback_device: int, passes: str = "auto")
 
 
 # -- in the driver ----------------------------------------------------------------------------------
+def _result(ray, ref):
+    """The finished task's result; a task that failed for good is one line of error."""
+    try:
+        return ray.get(ref)
+    except ray.exceptions.RayError as e:
+        text = str(e).strip().splitlines()
+        raise UserError(f"a Ray task failed: {text[-1] if text else type(e).__name__}") from None
+
+
 def _collect(ray, refs, started: bool, on_result):
     """Wait for every task, in completion order; a task that failed for good ends the run."""
     pending = list(refs)
     try:
         while pending:
             done, pending = ray.wait(pending, num_returns=1)
-            try:
-                result = ray.get(done[0])
-            except ray.exceptions.RayError as e:
-                text = str(e).strip().splitlines()
-                raise UserError(f"a Ray task failed: {text[-1] if text else type(e).__name__}") from None
-            on_result(result)
+            on_result(_result(ray, done[0]))
     finally:
         for ref in pending:   # interrupted or failed: stop the rest
             ray.cancel(ref, force=True)
@@ -212,12 +216,7 @@ def _stream(ray, remote, argument_lists: list[tuple], window: int, on_result) ->
             while todo and len(pending) < window:
                 pending.append(remote.remote(*todo.pop(0)))
             done, pending = ray.wait(pending, num_returns=1)
-            try:
-                result = ray.get(done[0])
-            except ray.exceptions.RayError as e:
-                text = str(e).strip().splitlines()
-                raise UserError(f"a Ray task failed: {text[-1] if text else type(e).__name__}") from None
-            on_result(result)
+            on_result(_result(ray, done[0]))
     finally:
         for ref in pending:
             ray.cancel(ref, force=True)
