@@ -26,7 +26,8 @@ from app.flags import flag_name
 from app.model.camera import pixel_angle
 from app.model.parameters import PARAMETERS
 from app.model.params import RenderParams, Scene, builtin_scenes, load_scene
-from app.output.atomic import AtomicFile, folder_of
+from app.output.atomic import AtomicFile
+from app.output.images import check_writable
 from app.reference import de as bulb
 from app.reference import mandelbox
 
@@ -257,12 +258,9 @@ def scene_of(args) -> Scene:
 def check_out(out: Path, replace: bool) -> None:
     if out.suffix.lower() not in MESH_SUFFIXES:
         raise UserError(f"cannot write {str(out)!r}: --out takes a mesh file ({', '.join(MESH_SUFFIXES)})")
-    if out.is_dir():
-        raise UserError(f"cannot write {str(out)!r}: it is a folder")
-    if out.exists() and not replace:
+    if out.exists() and not out.is_dir() and not replace:
         raise UserError(f"{str(out)!r} exists; use --replace to replace it")
-    if not folder_of(out).is_dir():
-        raise UserError(f"cannot write to {str(out)!r}: folder {str(folder_of(out))!r} does not exist")
+    check_writable(out)          # the folder, a file in its way, a folder at the name: as images say it
 
 
 def run(args) -> int:
