@@ -239,7 +239,8 @@ def _normal(name: str) -> str:
 
 
 def pyproject_dependencies(root: Path = ROOT) -> dict[str, list[str]]:
-    """Normalised dependency name -> the groups that need it ("install" and the extras)."""
+    """Normalised dependency name -> the groups that need it ("install" and the extras); an extra that
+    names the project's own other extras (test: mandelbulb[docs,bench]) needs what those need."""
     import tomllib
     project = tomllib.loads((root / "pyproject.toml").read_text())["project"]
     groups = {"install": project.get("dependencies", []), **project.get("optional-dependencies", {})}
@@ -247,6 +248,8 @@ def pyproject_dependencies(root: Path = ROOT) -> dict[str, list[str]]:
     for group, reqs in groups.items():
         for req in reqs:
             name = _normal(re.match(r"[A-Za-z0-9_.-]+", req).group(0))
+            if name == _normal(project["name"]):
+                continue                 # the project's own extras: their packages are listed under them
             out.setdefault(name, []).append(group)
     return out
 
