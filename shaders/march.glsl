@@ -67,7 +67,6 @@ const int MARCH_PLAIN = 0;
 const int MARCH_CANDIDATE = 1;   // the best candidate: the evaluated point of smallest DE / t
 const int MARCH_PENUMBRA = 2;    // the soft shadow's darkest penumbra term k DE / t
 const int MARCH_SKIPS = 4;       // jumps over parts of the ray known clear (the shadow bundles)
-const int MARCH_CERTIFIED = 8;   // long steps, each kept only where the DE proves the hit test false on it
 
 struct MarchHooks {
     float candidateEnd;   // MARCH_CANDIDATE: candidates count in (0, candidateEnd] only
@@ -91,28 +90,6 @@ void keepCandidate(inout MarchHooks h, rayReal t, real d) {
         h.bestT = t;
         h.bestD = d;
     }
-}
-
-// MARCH_CERTIFIED. With the DE 1-Lipschitz, the balls of radius dA and dB about the two ends of a
-// step of length L bound the DE on it from below by max(dA - u, dB - (L - u)), least (dA + dB - L) / 2.
-bool segmentCertified(float dA, float dB, float L, float thresholdB) { return dA + dB - L >= 2.0 * thresholdB; }
-#ifndef CERTIFIED_SHARE
-#define CERTIFIED_SHARE 0.5
-#endif
-#ifndef CERTIFIED_FIRST_SLOPE
-#define CERTIFIED_FIRST_SLOPE 0.0
-#endif
-#ifndef CERTIFIED_MAX_SLOPE
-#define CERTIFIED_MAX_SLOPE 0.6
-#endif
-#ifndef CERTIFIED_SLOPE_MARGIN
-#define CERTIFIED_SLOPE_MARGIN 0.1
-#endif
-float certifiedSlope(float m) { return clamp(m - CERTIFIED_SLOPE_MARGIN, -1.0, CERTIFIED_MAX_SLOPE); }
-// the step that is just certified if the DE goes on with slope m: L = 2 (d - alpha t) / (1 - m + 2 alpha);
-// m = -1: (d - alpha t) / (1 + alpha), proven by the start's ball alone
-float certifiedStep(float d, float threshold, float alpha, float m) {
-    return 2.0 * (d - threshold) / (1.0 - m + 2.0 * alpha);
 }
 
 // sphereTrace: real positions, t and DE (double with PRECISION_DOUBLE, else float).

@@ -31,14 +31,9 @@ vec3 calculateNormal(real3 p, float t, vec3 viewDir, float n) {
 }
 
 #ifdef SHADOW_BUNDLES
-const int SHADOW_SKIP_HOOKS = MARCH_SKIPS;   // the shadow rays jump over the bundles' parts
+const int SHADOW_HOOKS = MARCH_SKIPS;   // the shadow rays jump over the bundles' parts
 #else
-const int SHADOW_SKIP_HOOKS = MARCH_PLAIN;
-#endif
-#ifdef SHADOW_CERTIFIED
-const int SHADOW_HOOKS = SHADOW_SKIP_HOOKS | MARCH_CERTIFIED;
-#else
-const int SHADOW_HOOKS = SHADOW_SKIP_HOOKS;
+const int SHADOW_HOOKS = MARCH_PLAIN;
 #endif
 
 // 1 where light 0 reaches p, 0 where the fractal is in the way (a hard shadow; with SOFT_SHADOWS

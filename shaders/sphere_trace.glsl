@@ -14,11 +14,6 @@
 //   MARCH_SKIPS      a step that lands in a part known clear, [h.skipStart[i], h.skipStop[i]), jumps to
 //                    its end without spending a step there, and with MARCH_PENUMBRA takes that part's
 //                    smallest DE / t (h.skipRatio[i]) into the penumbra
-//   MARCH_CERTIFIED  steps longer than the DE, sized from the DE's slope along the ray, each kept only
-//                    where the balls at its two ends prove the DE above CERTIFIED_SHARE x the hit
-//                    test's threshold on all of it (with MARCH_PENUMBRA: above that share of the
-//                    penumbra's so far); else the march steps back to the last kept point and takes
-//                    the step its ball alone proves (march.glsl: certifiedStep, segmentCertified)
 // Why a bit mask and a struct: the hooks' state outlives the loop (the caller takes the candidate or
 // the penumbra from it), so the loop updates a struct it is given; the mask is a constant at each call
 // site, and GLSL compilers inline every function, so a hook that is off folds away as if the loop had
@@ -36,41 +31,17 @@
 bool TRACE_FUNCTION(TRACE_ORIGIN origin, vec3 dir, float tEnd, float alpha, int maxSteps, int hooks,
                     inout MarchHooks h, inout TRACE_T t, inout int steps, out TRACE_D d) {
     d = TRACE_D(0.0);
-    TRACE_T keptT = t;            // MARCH_CERTIFIED: the last kept point, the slope into it, and
-    TRACE_D keptD = TRACE_D(0.0); // whether the next point needs no certificate
-    float slope = CERTIFIED_FIRST_SLOPE;
-    bool proven = true;
     while (steps < maxSteps) {
         d = TRACE_DE(origin + t * dir);
         steps++;
         if (isHit(d, alpha, t)) return true;
         if ((hooks & MARCH_CANDIDATE) != 0) keepCandidate(h, t, d);
         if ((hooks & MARCH_PENUMBRA) != 0) h.penumbra = min(h.penumbra, h.penumbraK * float(d) / max(float(t), 1e-6));
-        TRACE_T step = TRACE_T(d);
-        if ((hooks & MARCH_CERTIFIED) != 0) {
-            float certAlpha = alpha;
-            if ((hooks & MARCH_PENUMBRA) != 0) certAlpha = max(alpha, h.penumbra / h.penumbraK);
-            certAlpha *= CERTIFIED_SHARE;
-            if (proven || segmentCertified(float(keptD), float(d), float(t - keptT), certAlpha * float(t))) {
-                if (t > keptT) slope = certifiedSlope(float(d - keptD) / float(t - keptT));
-                keptT = t;
-                keptD = d;
-            } else {              // not proven: back to the kept point, for the step its ball proves
-                t = keptT;
-                d = keptD;
-                slope = -1.0;
-            }
-            // the last step, past tEnd, is one the ball alone proves (a long one would go unchecked)
-            if (t + TRACE_T(certifiedStep(float(d), certAlpha * float(t), certAlpha, slope)) > TRACE_T(tEnd)) slope = -1.0;
-            step = TRACE_T(certifiedStep(float(d), certAlpha * float(t), certAlpha, slope));
-            proven = slope <= -1.0;
-        }
-        t += step;
+        t += TRACE_T(d);
         if ((hooks & MARCH_SKIPS) != 0) {
             for (int i = 0; i < 2; i++) {
                 if (t >= h.skipStart[i] && t < h.skipStop[i]) {
                     t = TRACE_T(h.skipStop[i]);
-                    proven = true;
                     if ((hooks & MARCH_PENUMBRA) != 0) h.penumbra = min(h.penumbra, h.penumbraK * h.skipRatio[i]);
                 }
             }
