@@ -47,6 +47,7 @@ nav:
       - The DE's far field: de-far-field.md
       - Deep zoom: rendering/deep-zoom.md
       - Mesh export: rendering/mesh.md
+      - Light 1's shadow: rendering/shadows.md
       - Double precision: double-precision.md
       - Stills, antialiasing, the look: stills.md
       - AO, exhausted rays, refined hits: ao.md

@@ -11,7 +11,7 @@ uniform vec3  uLightPosition[3];   // world positions; light 0 casts the shadow
 uniform vec3  uLightColor[3];
 uniform float uShadowAlpha;        // SHADOW_EPSILON_ALPHA
 uniform float uPixelAngle;         // pixel footprint per unit distance: 2 tan(fov/2) / height
-// a shadow ray's own step budget: SHADOW_STEP_FACTOR x the view ray's (4 in double builds, whose deep
+// a shadow ray's own step budget: SHADOW_STEP_FACTOR x the view ray's (2 in float, 4 in double builds, whose deep
 // zooms' rays leave the surface slowly: docs/shadow-bundles.md, "Steps")
 #ifndef SHADOW_STEP_FACTOR
 #define SHADOW_STEP_FACTOR 1

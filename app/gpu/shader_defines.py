@@ -73,8 +73,8 @@ SHADER_DEFINES = (
                  "the side of a fine bundle's tile, in pixels"),
     ShaderDefine("SHADOW_BUNDLE_COARSE", "with SHADOW_BUNDLES: `BUNDLE_COARSE` = 8 (`app/gpu/pass_programs.py`)",
                  "the side of a coarse bundle's tile, in fine tiles: the bundle pass's work group"),
-    ShaderDefine("SHADOW_STEP_FACTOR", "`RenderOptions.precision`: double, where the scene has shadows: 4 "
-                                       "(`pass_programs.shadow_step_factor`); 1 where it is not given",
+    ShaderDefine("SHADOW_STEP_FACTOR", "`RenderOptions.precision`, where the scene has shadows: 2 in float, "
+                                       "4 in double (`pass_programs.shadow_step_factor`); 1 where it is not given",
                  "a shadow ray's own step budget, in view-ray budgets"),
     ShaderDefine("COUNT_DE_EVALUATIONS", "`RenderOptions.count_de_evaluations`; the ceiling probe's counting "
                                          "dispatch (`app/measure/ceiling.py`)",
