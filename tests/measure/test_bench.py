@@ -436,3 +436,21 @@ def test_a_frame_counts_the_iterations_of_its_evaluations(gl_context):
     assert np.array_equal(f.color, g.color) and np.array_equal(f.depth, g.depth)
     counting.release()
     plain.release()
+
+
+def test_the_de_accuracy_measurement_charges_the_de_its_own_error_only(gl_context):
+    """The de-accuracy points are float32 numbers and their reference is the float64 DE at them, so
+    the shipped trig-free DE is measured by its arithmetic (within issue 26's 2e-4 at p99 under
+    llvmpipe's IEEE float); the positions' own rounding is reported beside it, and alone it costs
+    as much again."""
+    from app.measure.bench.probes import accuracy_points, measure_accuracy
+    from app.measure.bench.suites import DE_ACCURACY
+    from app.model.params import load_scene
+
+    pts, _ = accuracy_points(load_scene("front").params, n=2000)
+    assert (pts.astype(np.float32).astype(np.float64) == pts).all()
+    out = {}
+    measure_accuracy(gl_context, DE_ACCURACY, out)
+    shipped = [r for r in out["rows"] if r["shipped"]]
+    assert len(shipped) == 1 and shipped[0]["p99"] <= 2e-4, out["rows"]
+    assert out["position_rounding"]["p99"] > 0.5 * shipped[0]["p99"]

@@ -90,17 +90,31 @@ def probe_markdown(out: dict) -> str:
 
 def accuracy_points(params, n: int = 10000, seed: int = 7) -> tuple[np.ndarray, np.ndarray]:
     """(points, float64 DE) outside the surface: up to n uniform in the ball of radius 1.3, plus those
-    of them within 1e-2 of the surface again (the near field weighs double)."""
+    of them within 1e-2 of the surface again (the near field weighs double). The points are float32
+    numbers, the points a float DE is given, so that the float64 DE at them measures the DE's own
+    error and not the rounding of the positions (position_rounding says what that alone costs)."""
     from app.reference.de import de as de64
 
     rng = np.random.default_rng(seed)
-    ball = rng.uniform(-1.3, 1.3, (4 * n, 3))
+    ball = rng.uniform(-1.3, 1.3, (4 * n, 3)).astype(np.float32).astype(np.float64)
     ball = ball[np.linalg.norm(ball, axis=1) < 1.3][:n]
     d = de64(ball, params.power, params.iterations, params.bailout)
     pts = np.concatenate([ball, ball[(d > 0) & (d < 1e-2)]])
     ref = de64(pts, params.power, params.iterations, params.bailout)
     keep = ref > 0
     return pts[keep], ref[keep]
+
+
+def position_rounding(params, pts: np.ndarray, ref: np.ndarray) -> dict:
+    """The float64 DE's relative change when its points move by the float32 rounding of positions
+    (each coordinate by half an ulp, in a fixed random direction): the error every float DE inherits
+    from its positions, whatever its arithmetic."""
+    from app.reference.de import de as de64
+
+    ulp = np.spacing(np.abs(pts).astype(np.float32)).astype(np.float64)
+    sign = np.random.default_rng(11).choice([-1.0, 1.0], pts.shape)
+    err = np.abs(de64(pts + 0.5 * ulp * sign, params.power, params.iterations, params.bailout) - ref) / ref
+    return {"median": float(np.median(err)), "p99": float(np.percentile(err, 99))}
 
 
 def measure_accuracy(ctx, m, out: dict) -> None:
@@ -113,7 +127,8 @@ def measure_accuracy(ctx, m, out: dict) -> None:
     pts, ref = accuracy_points(params)
     rows = []
     out.setdefault("device", describe(ctx))
-    out.update(scene=m.scenes[0], points=len(pts), params=dataclasses.asdict(params), rows=rows)
+    out.update(scene=m.scenes[0], points=len(pts), params=dataclasses.asdict(params), rows=rows,
+               position_rounding=position_rounding(params, pts, ref))
     progress = Steps(len(DE_BUILDS), m.name)
     try:
         for name, defines in DE_BUILDS.items():
@@ -127,8 +142,14 @@ def measure_accuracy(ctx, m, out: dict) -> None:
 
 
 def accuracy_markdown(out: dict) -> str:
-    lines = [f"{out.get('device')}: DE relative error against float64 at {out.get('points')} points outside the "
-             f"surface ({out.get('scene')}'s parameters)", "", "| DE build | median | p99 | max |", "|---|---|---|---|"]
+    lines = [f"{out.get('device')}: DE relative error against the float64 DE at the same {out.get('points')} "
+             f"float32 points outside the surface ({out.get('scene')}'s parameters)", "",
+             "| DE build | median | p99 | max |", "|---|---|---|---|"]
     lines += [f"| {r['de']}{' (shipped)' if r['shipped'] else ''} | {fnum(r['median'], '.2e')} | "
               f"{fnum(r['p99'], '.2e')} | {fnum(r['max'], '.2e')} |" for r in out.get("rows", [])]
+    rounding = out.get("position_rounding")
+    if rounding:
+        lines += ["", f"Rounding the points' coordinates by half a float32 ulp alone changes the float64 DE by "
+                      f"{fnum(rounding['median'], '.2e')} (median), {fnum(rounding['p99'], '.2e')} (p99): "
+                      "what any float DE inherits from its positions, on top of the error above."]
     return "\n".join(lines)

@@ -150,8 +150,8 @@ TARGETS = (
     Target("ceiling", "ceiling", "ceiling_iterations", 2.5 * CEILING_WHEN_SET, ">=", "the DE probe's saturated "
            f"iterations per second, trig-free DE in float: 2.5x {CEILING_WHEN_SET / 1e9:.0f} G/s (an H100's when the "
            "target was set)", ISSUE_26, (("key", "auto"),)),
-    Target("ceiling", "de-accuracy", "de_p99", 2e-4, "<=", "the shipped DE's p99 relative error against float64 "
-           "outside the surface", ISSUE_26, (("shipped", True),)),
+    Target("ceiling", "de-accuracy", "de_p99", 2e-4, "<=", "the shipped DE's p99 relative error against the float64 "
+           "DE at the same float32 points outside the surface", ISSUE_26, (("shipped", True),)),
     Target("counts", "counts-960", "shadow_de_vs_plain", 0.5, "<=", "shadow DE evaluations per pixel of the shipped "
            "shadow rays, 0.5x plain shadow rays', single frame, accel3, default look, every scene", ISSUE_26,
            (("scene", SCENES), ("method", "accel3"), ("look", DEFAULT_LOOK), ("shadows", True),
