@@ -24,7 +24,8 @@ from app.model.params import Scene
 from app.gpu.precision_choice import precision_defines
 from app.gpu.specialisation import de_defines
 from app.gpu.shaders import SHADER_DIR, load
-from app.gpu.frame_timing import trusted_reading
+from app.gpu.clocks import sm_clocks
+from app.gpu.frame_timing import WARMUP_S, trusted_reading
 from app.gpu.timing import PassTimer
 
 #: invocations x samples per dispatch: 67 M evaluations, over 15 times an H100 full (132 SMs x 2048 threads)
@@ -53,6 +54,9 @@ def de_throughput(ctx, scene: Scene, *, de_kind: str = "auto", precision: str = 
         for kind in KINDS:
             prog = _program(ctx, scene, de_kind, precision, kind, samples, shader_dir, counting=False)
             readings = _timed_runs(ctx, timer, prog, grid, repeats)
+            clocks = sm_clocks()
+            out[kind + "_sm_clock_mhz"] = clocks and clocks[0]
+            out["sm_clock_max_mhz"] = clocks and clocks[1]
             prog.release()
             trusted = [gpu for gpu, wall in readings if trusted_reading(gpu, wall)]
             out[kind] = 1e3 * invocations * samples / min(trusted) if trusted else None
@@ -114,11 +118,18 @@ def de_latency(ctx, scene: Scene, *, de_kind: str = "auto", repeats: int = 5, ch
     return out
 
 
-def _timed_runs(ctx, timer: PassTimer, prog, grid: tuple[int, int], repeats: int) -> list[tuple[float, float]]:
-    """(GPU ms, wall ms) of `repeats` dispatches of prog over `grid` work groups, after one warm-up,
-    each finished before the wall clock stops."""
-    prog.run(*grid)
-    ctx.finish()
+def _timed_runs(ctx, timer: PassTimer, prog, grid: tuple[int, int], repeats: int,
+                warmup_s: float = WARMUP_S) -> list[tuple[float, float]]:
+    """(GPU ms, wall ms) of `repeats` dispatches of prog over `grid` work groups, each finished before
+    the wall clock stops, after dispatches of it for at least `warmup_s` seconds: an idle GPU runs
+    its SMs at a fraction of their clock (an H100 at about 400 MHz of 1980) and takes a while to
+    raise it, and one dispatch of a few milliseconds does not."""
+    started = time.perf_counter()
+    while True:
+        prog.run(*grid)
+        ctx.finish()
+        if time.perf_counter() - started >= warmup_s:
+            break
     readings = []
     for _ in range(repeats):
         started = time.perf_counter()

@@ -308,8 +308,8 @@ def test_ceiling_probe_counts_evaluations_and_iterations_per_second(gl_context):
     p = scene.params
     rates = de_throughput(gl_context, scene, invocations=1 << 12, samples=2, repeats=1)
     assert set(rates) == {f"{k}{s}" for k in ("coherent", "divergent", "saturated")
-                          for s in ("", "_wall", "_iterations", "_iterations_per_evaluation")} | {
-                              "ceiling_kind", "ceiling_iterations"}
+                          for s in ("", "_wall", "_iterations", "_iterations_per_evaluation", "_sm_clock_mhz")} | {
+                              "ceiling_kind", "ceiling_iterations", "sm_clock_max_mhz"}
     assert all(v > 0 for k, v in rates.items() if k != "ceiling_kind" and v is not None)
     assert all(rates[k + "_wall"] > 0 for k in ("coherent", "divergent", "saturated"))
     # the saturated points' orbits never escape: every evaluation runs all its iterations
@@ -320,6 +320,33 @@ def test_ceiling_probe_counts_evaluations_and_iterations_per_second(gl_context):
     expected = _iterations(_probe_points(1 << 12, 2), p.power, p.iterations, r["uEscapeRadius"], r["uFarRadius"])
     assert rates["divergent_iterations_per_evaluation"] == pytest.approx(expected.mean(), rel=0.003)
     assert 0 < rates["coherent_iterations_per_evaluation"] <= p.iterations
+
+
+def test_the_probe_dispatches_for_its_warm_up_time_before_it_times():
+    """An idle GPU's clock is low and rises only under load: the probe keeps dispatching for
+    warmup_s before its timed dispatches, however short one dispatch is."""
+    from app.measure import ceiling
+
+    class Clocked:
+        runs = 0
+
+        def run(self, *grid):
+            Clocked.runs += 1
+            time.sleep(0.005)
+
+    class Timer:
+        def begin_frame(self): pass
+        def begin(self, name): pass
+        def end(self): pass
+        def end_frame(self): pass
+        def wait(self): return {"probe": 5.0}
+
+    class Ctx:
+        def finish(self): pass
+
+    readings = ceiling._timed_runs(Ctx(), Timer(), Clocked(), (1, 1), repeats=2, warmup_s=0.1)
+    assert len(readings) == 2
+    assert Clocked.runs >= 2 + 0.1 / 0.006
 
 
 def test_ceiling_probe_in_double_runs_the_double_build(gl_context, monkeypatch):

@@ -43,7 +43,9 @@ def ceiling_markdown(ceiling: dict) -> str:
     for de, probe in ceiling.items():
         rates = ", ".join(f"{k} {fnum(_giga(probe[k + '_iterations']), '.1f', '-')} G "
                           f"({fnum(_giga(probe[k]), '.1f', '-')} G DE/s, "
-                          f"{probe[k + '_iterations_per_evaluation']:.2f} per evaluation)"
+                          f"{probe[k + '_iterations_per_evaluation']:.2f} per evaluation"
+                          + (f", SM clock {probe[k + '_sm_clock_mhz']:.0f} of {probe['sm_clock_max_mhz']:.0f} MHz"
+                             if probe.get(k + "_sm_clock_mhz") and probe.get("sm_clock_max_mhz") else "") + ")"
                           for k in ("saturated", "coherent", "divergent") if k in probe)
         parts.append(f"DE {de}: {rates}; ceiling: {probe.get('ceiling_kind') or '-'}")
     return ("Ceiling (`app/measure/ceiling.py`; GPU timer queries, `-` where the driver's are not trusted), "
