@@ -94,6 +94,14 @@ TABLE_960 = Measurement(
 DEFAULTS_960 = Measurement(
     "defaults-960", "the shipped defaults at 960 x 960 (default look, shadows on): classic and accel3, accel3's "
     "image against classic's (FLIP)", shadows="on", looks=(DEFAULT_LOOK,), cap_s=40)
+DEFAULTS_960_REFINED = Measurement(
+    "defaults-960-refined", "the shipped defaults at 960 x 960 with `--refine-hits` (each hit refined to the "
+    "first point of DE < alpha t / 256 past it): classic and accel3, accel3's image against classic's (FLIP), "
+    "and what the refinement costs", shadows="on", looks=(DEFAULT_LOOK,), options=("--refine-hits",), cap_s=40)
+TABLE_4K_REFINED = Measurement(
+    "4k-refined", "3840 x 2160 with shadows and `--refine-hits`: accel3, default look, four scenes (beside the "
+    "4k measurement, what refining every hit costs)", methods=("accel3",), size=FOUR_K, shadows="on",
+    looks=(DEFAULT_LOOK,), options=("--refine-hits",), flip=False, cap_s=60)
 TABLE_4K = Measurement(
     "4k", "3840 x 2160 with shadows: classic and accel3 in the default and the thesis look; time per pass, "
     "DE/px, iterations against the ceiling", size=FOUR_K, shadows="on", looks=BOTH_LOOKS, flip=False,
@@ -160,6 +168,8 @@ SUITES = {s.name: s for s in (
     Suite("table-960", "the thesis' Table 6.1 at 960 x 960 (thesis look) and the shipped defaults' image against "
                        "classic", (TABLE_960, DEFAULTS_960)),
     Suite("4k", "3840 x 2160 with shadows: four scenes, classic and accel3, default and thesis look", (TABLE_4K,)),
+    Suite("refine", "`--refine-hits` at the defaults: accel3 against classic (FLIP) at 960 x 960, and its cost at "
+                    "3840 x 2160", (DEFAULTS_960_REFINED, TABLE_4K_REFINED)),
     Suite("skips", "each skip timed with and without it", (SKIPS,)),
     Suite("deep-zoom", "zoom-6, -9 and -12 at 3840 x 2160 in double with shadows", (DEEP_ZOOM,)),
     Suite("flight", "the viewer's flight at 1920 x 1080, and `animate` of bench/flight.json to PNG frames and "
@@ -177,7 +187,8 @@ SUITES = {s.name: s for s in (
                       "and thesis look, and the ceiling", (TABLE_4K, CEILING)),
     Suite("gpu", f"every GPU measurement, in priority order, within {GPU_BUDGET_S:.0f} s (all but "
                  f"the GPU-independent counts and antialiasing error)",
-          (TABLE_4K, CEILING, DE_ACCURACY, TABLE_960, DEFAULTS_960, DEEP_ZOOM, ANIMATE, POSTER, FLIGHT,
+          (TABLE_4K, CEILING, DE_ACCURACY, TABLE_960, DEFAULTS_960, DEEP_ZOOM, DEFAULTS_960_REFINED,
+           TABLE_4K_REFINED, ANIMATE, POSTER, FLIGHT,
            SKIPS, LOCKSTEP, SWEEP, FEATURES, STILL), budget_s=GPU_BUDGET_S),
 )}
 
