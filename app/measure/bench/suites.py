@@ -105,7 +105,11 @@ TABLE_4K_REFINED = Measurement(
 TABLE_4K = Measurement(
     "4k", "3840 x 2160 with shadows: classic and accel3 in the default and the thesis look; time per pass, "
     "DE/px, iterations against the ceiling", size=FOUR_K, shadows="on", looks=BOTH_LOOKS, flip=False,
-    ceiling=True, cap_s=90)
+    ceiling=True, cap_s=150)
+TABLE_4K_NO_SHADOWS = Measurement(
+    "4k-no-shadows", "3840 x 2160 without shadows: accel3, default look, four scenes (beside the 4k measurement, "
+    "what the frame costs without light 1's shadow rays)", methods=("accel3",), size=FOUR_K, shadows="off",
+    looks=(DEFAULT_LOOK,), flip=False, cap_s=45)
 SKIPS = Measurement(
     "skips", "each skip timed with it and without it (and its DE/px, and that the image stays): accel3 at "
     "960 x 960, shadows on, default look", methods=("accel3",), shadows="on", looks=(DEFAULT_LOOK,), flip=False,
@@ -167,7 +171,8 @@ GPU_BUDGET_S = 540.0
 SUITES = {s.name: s for s in (
     Suite("table-960", "the thesis' Table 6.1 at 960 x 960 (thesis look) and the shipped defaults' image against "
                        "classic", (TABLE_960, DEFAULTS_960)),
-    Suite("4k", "3840 x 2160 with shadows: four scenes, classic and accel3, default and thesis look", (TABLE_4K,)),
+    Suite("4k", "3840 x 2160 with shadows: four scenes, classic and accel3, default and thesis look; and accel3 "
+                "without shadows", (TABLE_4K, TABLE_4K_NO_SHADOWS)),
     Suite("refine", "`--refine-hits` at the defaults: accel3 against classic (FLIP) at 960 x 960, and its cost at "
                     "3840 x 2160", (DEFAULTS_960_REFINED, TABLE_4K_REFINED)),
     Suite("skips", "each skip timed with and without it", (SKIPS,)),
@@ -187,7 +192,7 @@ SUITES = {s.name: s for s in (
                       "and thesis look, and the ceiling", (TABLE_4K, CEILING)),
     Suite("gpu", f"every GPU measurement, in priority order, within {GPU_BUDGET_S:.0f} s (all but "
                  f"the GPU-independent counts and antialiasing error)",
-          (TABLE_4K, CEILING, DE_ACCURACY, TABLE_960, DEFAULTS_960, DEEP_ZOOM, DEFAULTS_960_REFINED,
+          (TABLE_4K, CEILING, DE_ACCURACY, TABLE_4K_NO_SHADOWS, TABLE_960, DEFAULTS_960, DEEP_ZOOM, DEFAULTS_960_REFINED,
            TABLE_4K_REFINED, ANIMATE, POSTER, FLIGHT,
            SKIPS, LOCKSTEP, SWEEP, FEATURES, STILL), budget_s=GPU_BUDGET_S),
 )}
