@@ -4,15 +4,13 @@ so that a stopped poster resumes with them (app/output/poster.py writes the file
 DIGEST is a hash of everything the file's bytes depend on (`poster_settings`: the scene with its size and
 look, the tile, the format, the precision). Each finished tile is written there as a raw .npy file under a
 temporary name and renamed, so a tile file is complete or absent; the folder also holds the output file
-while it is written, and a lock (flock, released by the kernel when the process dies) so that two runs never
-share it. A checkpoint of the same output with other settings is removed, with one line on stderr.
+while it is written. The folder itself, its lock, its manifest and the removal of a checkpoint of the same
+output with other settings are app/output/checkpoint.py's.
 """
 
 from __future__ import annotations
 
 import contextlib
-import fcntl
-import hashlib
 import json
 import os
 import shutil
@@ -20,9 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from app.errors import UserError
 from app.model.params import Scene
-from app.output.atomic import folder_of, write_text
+from app.output.checkpoint import LOCK, Kind, open_checkpoint, remove_path
 from app.output.images import ImageError, image_spec
 from app.output.tasks import tile_grid
 
@@ -30,17 +27,13 @@ from app.output.tasks import tile_grid
 CHECKPOINT_LAYOUT = 1
 CHECKPOINT_SUFFIX = ".poster"
 MANIFEST = "poster.json"
-LOCK = "lock"
+POSTER = Kind(CHECKPOINT_SUFFIX, MANIFEST, "poster", "rendering this poster", "tiles", "*.npy")
 
 
 def poster_settings(scene: Scene, tile: tuple[int, int], fmt: str, precision: str = "float") -> dict:
     """Everything a poster's tiles and file depend on: its checkpoint resumes only the same."""
     return {"layout": CHECKPOINT_LAYOUT, "scene": json.loads(scene.to_json()), "tile": list(tile), "format": fmt,
             "precision": precision}
-
-
-def settings_digest(settings: dict) -> str:
-    return hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()[:16]
 
 
 # -- the checkpoint --------------------------------------------------------------------------------
@@ -62,38 +55,16 @@ class TileStore:
         names it). Raises UserError when another process holds this one."""
         out = Path(out)
         say = say or (lambda text: None)
-        digest = settings_digest(settings)
-        parent = folder_of(out)
-        folder = parent / _checkpoint_name(out.name, digest)
         scene = settings["scene"]
         rects = tile_grid(scene["width"], scene["height"], tuple(settings["tile"]))
-        for other in sorted(parent.glob(f".*{CHECKPOINT_SUFFIX}")):
-            if other != folder and other.is_dir() and _output_of(other) == out.name:
-                _remove_unused(other, out, say)
-        try:
-            folder.mkdir()
-            fresh = True
-        except FileExistsError:
-            fresh = False
-        except OSError as e:
-            raise ImageError(f"cannot write {str(out)!r}: {e.strerror or e}") from None
-        lock_fd = _lock(folder)
-        if lock_fd is None:
-            raise UserError(f"another mandelbulb is rendering this poster to {str(out)!r} (its checkpoint "
-                            f"{str(folder)!r} is in use)")
+        folder, lock_fd, kept = open_checkpoint(POSTER, out, settings, len(rects), CHECKPOINT_LAYOUT, say)
         store = cls(folder, lock_fd, rects, settings["format"], set())
-        if fresh or _read_manifest(folder).get("settings") != settings:
-            store._clear()
-            write_text(folder / MANIFEST, json.dumps({"mandelbulb_poster_checkpoint": CHECKPOINT_LAYOUT,
-                                                      "output": out.name, "digest": digest, "tiles": len(rects),
-                                                      "settings": settings}, indent=1) + "\n")
-        else:
+        if kept:
             store._find_tiles()
             if store.done:
                 say(f"resuming {out} from its checkpoint {folder.name}: {len(store.done)} of {len(rects)} tiles "
                     f"are done")
         return store
-
     def _find_tiles(self) -> None:
         """The tile files that are complete and of the right shape; anything else of an earlier run
         (temporary files, the partial output) is removed."""
@@ -123,13 +94,6 @@ class TileStore:
             return None
         return self.rects.get((int(x0), int(y0)))
 
-    def _clear(self) -> None:
-        for path in self.folder.iterdir():
-            if path.name != LOCK:
-                remove_path(path)
-        self.done.clear()
-        self.resumed = 0
-
     def _tile_path(self, rect) -> Path:
         return self.folder / f"{rect[0]}-{rect[1]}.npy"
 
@@ -158,70 +122,3 @@ class TileStore:
     def remove(self) -> None:
         self.release()
         shutil.rmtree(self.folder, ignore_errors=True)
-
-
-def _checkpoint_name(output_name: str, digest: str) -> str:
-    """`.NAME.DIGEST.poster`, NAME shortened to what the file system allows in one name."""
-    name = output_name
-    while len(os.fsencode(f".{name}.{digest}{CHECKPOINT_SUFFIX}")) > 255:
-        name = name[:-1]
-    return f".{name}.{digest}{CHECKPOINT_SUFFIX}"
-
-
-def _read_manifest(folder: Path) -> dict:
-    try:
-        data = json.loads((folder / MANIFEST).read_text())
-        return data if isinstance(data, dict) else {}
-    except (OSError, ValueError):
-        return {}
-
-
-def _output_of(folder: Path) -> str | None:
-    """The output a checkpoint folder belongs to: its manifest's, else the one its name begins with
-    (a run killed before it wrote the manifest)."""
-    output = _read_manifest(folder).get("output")
-    if isinstance(output, str):
-        return output
-    name = folder.name[1:-len(CHECKPOINT_SUFFIX)]
-    return name.rpartition(".")[0] or None
-
-
-def _remove_unused(folder: Path, out: Path, say) -> None:
-    """A checkpoint of `out` with other settings: removed unless a running process holds it."""
-    lock_fd = _lock(folder)
-    if lock_fd is None:
-        return              # another run is writing another poster to the same file: its business
-    manifest = _read_manifest(folder)
-    tiles = sum(1 for p in folder.glob("*.npy"))
-    try:
-        shutil.rmtree(folder)
-    except OSError as e:
-        raise ImageError(f"cannot remove the old checkpoint {str(folder)!r}: {e.strerror or e}") from None
-    finally:
-        os.close(lock_fd)
-    say(f"removed {folder.name}, the checkpoint of an earlier poster to {out.name} with other settings "
-        f"({tiles} of {manifest.get('tiles', '?')} tiles)")
-
-
-def _lock(folder: Path) -> int | None:
-    """An exclusive lock on the folder (the kernel drops it when the process ends, however it ends);
-    None where another process holds it."""
-    try:
-        fd = os.open(folder / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
-    except OSError as e:
-        raise ImageError(f"cannot write the checkpoint {str(folder)!r}: {e.strerror or e}") from None
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except BlockingIOError:
-        os.close(fd)
-        return None
-    return fd
-
-
-def remove_path(path: Path) -> None:
-    """Remove a file or a folder with what it holds; nothing where there is none."""
-    with contextlib.suppress(FileNotFoundError):
-        if path.is_dir() and not path.is_symlink():
-            shutil.rmtree(path)
-        else:
-            path.unlink()
