@@ -56,31 +56,50 @@ class SlabSampler:
         self.release()
 
 
-def vertex_albedo(ctx, scene: Scene, points, shader_dir=SHADER_DIR) -> np.ndarray:
-    """The artist look's orbit-trap albedo (linear RGB in (0, 1], float32 (n, 3)) at `points` (n, 3), as
-    the render passes colour a hit there (shaders/orbit_trap.glsl)."""
-    program = Program(ctx, {"compute_shader": "mesh_colour.comp"},
-                      {**de_defines(scene), "FRACTAL": scene.fractal, "ORBIT_TRAP_COLOUR": True}, Path(shader_dir))
-    prog = program.glo
-    for name, value in {**uniform_values(scene.params), **fractals.radii(scene.fractal, scene.params)}.items():
-        if name in prog:
-            prog[name].value = value
-    points = np.asarray(points)
-    out = np.empty((len(points), 3), "f4")
-    inp = ctx.buffer(reserve=16 * min(COLOUR_CHUNK, max(1, len(points))))
-    res = ctx.buffer(reserve=16 * min(COLOUR_CHUNK, max(1, len(points))))
-    try:
-        inp.bind_to_storage_buffer(0)
-        res.bind_to_storage_buffer(1)
+class AlbedoSampler:
+    """The artist look's orbit-trap albedo (linear RGB in (0, 1], float32 (n, 3)) at points (n, 3), as the
+    render passes colour a hit there (shaders/orbit_trap.glsl): one program for any number of calls."""
+
+    def __init__(self, ctx, scene: Scene, shader_dir=SHADER_DIR):
+        self.ctx = ctx
+        self.program = Program(ctx, {"compute_shader": "mesh_colour.comp"},
+                               {**de_defines(scene), "FRACTAL": scene.fractal, "ORBIT_TRAP_COLOUR": True},
+                               Path(shader_dir))
+        prog = self.program.glo
+        for name, value in {**uniform_values(scene.params), **fractals.radii(scene.fractal, scene.params)}.items():
+            if name in prog:
+                prog[name].value = value
+        self.inp = ctx.buffer(reserve=16 * COLOUR_CHUNK)
+        self.res = ctx.buffer(reserve=16 * COLOUR_CHUNK)
+
+    def __call__(self, points) -> np.ndarray:
+        prog = self.program.glo
+        points = np.asarray(points)
+        out = np.empty((len(points), 3), "f4")
+        self.inp.bind_to_storage_buffer(0)
+        self.res.bind_to_storage_buffer(1)
         for start in range(0, len(points), COLOUR_CHUNK):
             chunk = np.zeros((min(COLOUR_CHUNK, len(points) - start), 4), "f4")
             chunk[:, :3] = points[start:start + len(chunk)]
-            inp.write(chunk.tobytes())
+            self.inp.write(chunk.tobytes())
             prog["uCount"].value = len(chunk)
             prog.run((len(chunk) + 63) // 64)
-            out[start:start + len(chunk)] = np.frombuffer(res.read(size=16 * len(chunk)), "f4").reshape(-1, 4)[:, :3]
-    finally:
-        inp.release()
-        res.release()
-        program.release()
-    return out
+            out[start:start + len(chunk)] = np.frombuffer(self.res.read(size=16 * len(chunk)), "f4").reshape(-1, 4)[:, :3]
+        return out
+
+    def release(self) -> None:
+        self.inp.release()
+        self.res.release()
+        self.program.release()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.release()
+
+
+def vertex_albedo(ctx, scene: Scene, points, shader_dir=SHADER_DIR) -> np.ndarray:
+    """AlbedoSampler's albedo at `points`, once."""
+    with AlbedoSampler(ctx, scene, shader_dir) as albedo:
+        return albedo(points)

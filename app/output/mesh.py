@@ -2,21 +2,24 @@
 
 The DE is sampled on the GPU on an N^3 grid over the set's bounding box (or --box), one z-slab at a time
 (app/gpu/slab_sampler.py); scikit-image's marching cubes extracts the level set DE = level (docs/rendering/
-mesh.md derives it) from each pair of adjacent slabs, and the pairs are stitched on their shared plane:
-a vertex there lies on a grid edge of that plane, both pairs compute it from the same two samples in the
-same way, so its coordinates are bitwise equal and key the merge. Only two slabs are held at once; the
-triangles are collected and trimesh writes the file, atomically (app/output/atomic.py), with vertex colours
-from the orbit trap for PLY and GLB.
+mesh.md derives it) from each pair of adjacent slabs, stitched exactly on their shared plane, and each pair's
+piece goes into a checkpoint beside the output as it is finished (app/output/mesh_slabs.py), so that a
+stopped export resumes. The file is then written from the pieces (app/output/mesh_files.py): STL and PLY
+streamed piece by piece, in memory that does not grow with the surface; GLB and OBJ, and --largest and
+--max-triangles, through the whole mesh in trimesh. Vertex colours come from the orbit trap, for PLY and GLB.
+The file is written inside the checkpoint and renamed into place once complete; then the checkpoint goes.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import math
+import os
+import signal
 import sys
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -26,8 +29,9 @@ from app.flags import flag_name
 from app.model.camera import pixel_angle
 from app.model.parameters import PARAMETERS
 from app.model.params import RenderParams, Scene, builtin_scenes, load_scene
-from app.output.atomic import AtomicFile
 from app.output.images import check_writable
+from app.output.mesh_files import EdgeCheck, Pieces, encode_colours, whole_mesh, write_ply, write_stl
+from app.output.mesh_slabs import CHECKPOINT_LAYOUT, NUDGE, Grid, SlabStore, pieces  # noqa: F401 (importable here)
 from app.reference import de as bulb
 from app.reference import mandelbox
 
@@ -38,25 +42,14 @@ MESH_SUFFIXES = (".stl", ".ply", ".glb", ".obj")
 COLOUR_SUFFIXES = (".ply", ".glb")
 #: the grid's points per side
 RESOLUTION_RANGE = (8, 4096)
-#: samples closer to the level than this (in voxels) are moved off it, so that every vertex lies strictly
-#: inside its grid edge: its coordinates then tell plane vertices from edge vertices exactly
-NUDGE = 1e-3
+#: the files written piece by piece from the checkpoint (app/output/mesh_files.py), unless a whole-mesh
+#: step (--largest, --max-triangles) is asked for
+STREAMED_SUFFIXES = (".stl", ".ply")
 
 
 #: fast-simplification's aggression (0..10): its default 7 left a non-manifold edge decimating the 128^3 front
 #: mesh to 50 000 triangles, 5 kept it watertight down to 8 000 (and 4 and 3 too; 3 stopped short at 10 472)
 DECIMATION_AGGRESSION = 5
-
-
-@dataclass(frozen=True)
-class Grid:
-    """Sample (i, j, k) lies at origin + step * (i, j, k), i < counts[0], j < counts[1], k < counts[2]."""
-    origin: tuple[float, float, float]
-    step: float
-    counts: tuple[int, int, int]
-
-    def world(self, ijk: np.ndarray) -> np.ndarray:
-        return np.asarray(self.origin) + self.step * ijk
 
 
 def level_per_voxel(scene: Scene) -> float:
@@ -105,93 +98,52 @@ def make_grid(scene: Scene, resolution: int, box=None) -> Grid:
     return Grid(tuple(float(x) for x in lo), step, counts)
 
 
-def _prepare(slab: np.ndarray, level: float, step: float, face: bool) -> np.ndarray:
-    """A slab ready for marching cubes: values within NUDGE voxels of the level moved above it, and the
-    grid's outer faces (its edge rows and columns, and the whole slab on the first and last planes) at
-    least one voxel above it, so that the surface is closed on the box."""
-    s = np.where(np.abs(slab - level) < NUDGE * step, np.float32(level + NUDGE * step), slab).astype("f4")
-    floor = np.float32(level + step)
-    if face:
-        return np.maximum(s, floor)
-    for edge in (s[0], s[-1], s[:, 0], s[:, -1]):
-        np.maximum(edge, floor, out=edge)
-    return s
+def mesh_settings(scene: Scene, grid: Grid, level: float) -> dict:
+    """Everything an export's pieces depend on: its checkpoint resumes only the same."""
+    return {"layout": CHECKPOINT_LAYOUT, "scene": json.loads(scene.to_json()),
+            "grid": {"origin": list(grid.origin), "step": grid.step, "counts": list(grid.counts)}, "level": level}
 
 
-def _keys(xy: np.ndarray) -> np.ndarray:
-    """A plane vertex's exact float32 (x, y) as one integer."""
-    return np.ascontiguousarray(xy, dtype="f4").view("u8").ravel()
+def extract(slabs, grid: Grid, level: float) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices (world units, float64) and triangles (int64) of the level set of the field that `slabs(k)`
+    gives plane by plane (float32 (nx, ny)), all the pieces in memory."""
+    verts, faces = [np.zeros((0, 3))], [np.zeros((0, 3), np.int64)]
+    for k, v, f in pieces(slabs, grid, level):
+        verts.append(grid.piece_world(k, v))
+        faces.append(f.astype(np.int64))
+    return np.concatenate(verts), np.concatenate(faces)
 
 
-def extract(slabs, grid: Grid, level: float, progress=None) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices (world units, float64) and triangles of the level set of the field that `slabs(k)` gives
-    plane by plane (float32 (nx, ny)), marching cubes on each pair of adjacent planes."""
-    from skimage.measure import marching_cubes
-
-    nz = grid.counts[2]
-    verts, faces = [], []
-    count = 0
-    shared_keys = np.zeros(0, "u8")      # the last pair's vertices on its upper plane, sorted by key
-    shared_index = np.zeros(0, np.int64)
-    below = _prepare(slabs(0), level, grid.step, True)
-    for k in range(1, nz):
-        above = _prepare(slabs(k), level, grid.step, k == nz - 1)
-        block = np.stack([below, above], axis=2)
-        if progress:
-            progress(k)
-        below = above
-        if not block.min() < level < block.max():
-            shared_keys, shared_index = np.zeros(0, "u8"), np.zeros(0, np.int64)
-            continue
-        v, f, _, _ = marching_cubes(block, level, method="lewiner", gradient_direction="descent")
-        on_lower, on_upper = v[:, 2] == 0.0, v[:, 2] == 1.0
-        index = np.empty(len(v), np.int64)
-        keys = _keys(v[on_lower, :2])
-        at = np.searchsorted(shared_keys, keys)
-        at = np.minimum(at, max(len(shared_keys) - 1, 0))
-        if len(keys) and (len(shared_keys) == 0 or np.any(shared_keys[at] != keys)):
-            raise RuntimeError(f"mesh seam at plane {k - 1}: a vertex there has no twin in the pair below")
-        index[on_lower] = shared_index[at] if len(keys) else 0
-        fresh = ~on_lower
-        index[fresh] = count + np.arange(int(fresh.sum()))
-        count += int(fresh.sum())
-        verts.append(v[fresh].astype(np.float64) + (0.0, 0.0, k - 1))
-        faces.append(index[f])
-        upper_keys = _keys(v[on_upper, :2])
-        order = np.argsort(upper_keys)
-        shared_keys, shared_index = upper_keys[order], index[on_upper][order]
-        if len(np.unique(shared_keys)) != len(shared_keys):
-            raise RuntimeError(f"mesh seam at plane {k}: two vertices share a position")
-    if not verts:
-        return np.zeros((0, 3)), np.zeros((0, 3), np.int64)
-    return grid.world(np.concatenate(verts)), np.concatenate(faces)
-
-
-def sample_mesh(ctx, scene: Scene, grid: Grid, level: float, progress=None):
-    """The trimesh.Trimesh of the scene's fractal on `grid` at `level`, its DE sampled on the GPU."""
+def sample_mesh(ctx, scene: Scene, grid: Grid, level: float):
+    """The trimesh.Trimesh of the scene's fractal on `grid` at `level`, its DE sampled on the GPU, in memory."""
     import trimesh
 
     from app.gpu.slab_sampler import SlabSampler
 
     with SlabSampler(ctx, scene, grid.origin, grid.step, grid.counts[0], grid.counts[1]) as sampler:
-        v, f = extract(sampler.slab, grid, level, progress)
+        v, f = extract(sampler.slab, grid, level)
     return trimesh.Trimesh(v, f, process=False)
 
 
-def vertex_colours(ctx, scene: Scene, mesh, level: float, suffix: str) -> np.ndarray:
-    """RGBA bytes (n, 4) of the artist look's orbit-trap albedo beneath each vertex: at the vertex moved
-    inwards along its normal by the level, near the set's own surface that the renderer colours (on the
-    shell itself, a level of several voxels away, the orbits escape at once and give one colour).
-    sRGB-encoded for PLY, linear for glTF (COLOUR_SUFFIXES)."""
-    from app.gpu.slab_sampler import vertex_albedo
+def extract_into(ctx, scene: Scene, grid: Grid, level: float, store: SlabStore, progress=None) -> None:
+    """The pieces after the store's last into it, sampled on the GPU; progress() after each."""
+    from app.gpu.slab_sampler import SlabSampler
 
-    beneath = mesh.vertices - level * mesh.vertex_normals
-    c = np.clip(vertex_albedo(ctx, scene, beneath).astype(np.float64), 0.0, 1.0)
-    if suffix == ".ply":
-        c = np.where(c >= 0.0031308, 1.055 * c ** (1 / 2.4) - 0.055, 12.92 * c)     # IEC 61966-2-1
-    rgba = np.full((len(c), 4), 255, np.uint8)
-    rgba[:, :3] = np.round(255 * c).astype(np.uint8)
-    return rgba
+    if store.done == store.pairs:
+        return
+    with SlabSampler(ctx, scene, grid.origin, grid.step, grid.counts[0], grid.counts[1]) as sampler:
+        for k, v, f in pieces(sampler.slab, grid, level, store.done + 1, store.seam()):
+            store.save(k, v, f)
+            if progress:
+                progress()
+
+
+def vertex_colours(albedo, vertices: np.ndarray, normals: np.ndarray, level: float, suffix: str) -> np.ndarray:
+    """RGBA bytes (n, 4) of the artist look's orbit-trap albedo (`albedo`: app/gpu/slab_sampler.py
+    AlbedoSampler) beneath each vertex: at the vertex moved inwards along its normal by the level, near the
+    set's own surface that the renderer colours (on the shell itself, a level of several voxels away, the
+    orbits escape at once and give one colour). sRGB-encoded for PLY, linear for glTF (COLOUR_SUFFIXES)."""
+    return encode_colours(albedo(vertices - level * normals), suffix)
 
 
 def decimate(mesh, max_triangles: int):
@@ -289,37 +241,92 @@ def run(args) -> int:
     level = level_per_voxel(scene) * grid.step
 
     from app.gpu.context import describe, headless_context
-    from app.progress import bar
 
     ctx = headless_context(args.gpu)
     started = time.perf_counter()
-    progress = bar(grid.counts[2] - 1, "mesh", "slab", disable=not sys.stderr.isatty())
+    previous_sigterm = signal.signal(signal.SIGTERM, _interrupt)   # a SIGTERM keeps the finished slabs
     try:
-        mesh = sample_mesh(ctx, scene, grid, level, lambda k: progress.update(1))
+        store = SlabStore.open(out, mesh_settings(scene, grid, level), grid.counts[2] - 1, say=_note)
+        try:
+            resumed = store.done
+            _extract(ctx, scene, grid, level, store)
+            stats = _write(ctx, scene, args, grid, level, store, suffix, colour)
+            os.chmod(store.partial(suffix), 0o644)
+            existed = out.exists()
+            os.replace(store.partial(suffix), out)
+        except BaseException as e:
+            if isinstance(e, UserError) or not store.done:     # nothing worth resuming
+                store.remove()
+            else:
+                store.release()
+                if isinstance(e, KeyboardInterrupt):
+                    _note(f"{store.done} of {store.pairs} slabs are kept in {store.folder}; the same command "
+                          "resumes from them")
+            raise
     finally:
-        progress.close()
-    if args.largest:
-        mesh = largest_part(mesh)
-    if len(mesh.faces) == 0:
-        raise UserError("the box holds no surface: nothing to write (try the default box)")
-    if args.max_triangles is not None and len(mesh.faces) > args.max_triangles:
-        mesh = decimate(mesh, args.max_triangles)
-        if not mesh.is_watertight:
-            print(f"mandelbulb: warning: decimated to {len(mesh.faces)} triangles the mesh is not watertight: a larger "
-                  "--max-triangles (or a smaller --resolution) keeps it closed", file=sys.stderr)
-    if colour:
-        mesh.visual.vertex_colors = vertex_colours(ctx, scene, mesh, level, suffix)
-    existed = out.exists()
-    f = AtomicFile(out)
-    try:
-        mesh.export(f.tmp, file_type=suffix[1:])
-        f.commit()
-    except BaseException:
-        f.discard()
-        raise
+        signal.signal(signal.SIGTERM, previous_sigterm)
+    store.remove()
     seconds = time.perf_counter() - started
     nx, ny, nz = grid.counts
-    print(f"{'replaced' if existed else 'wrote'} {out} ({len(mesh.vertices)} vertices, {len(mesh.faces)} triangles, "
-          f"{'watertight' if mesh.is_watertight else 'not watertight'}{', coloured' if colour else ''}; "
-          f"{nx}x{ny}x{nz} grid of {grid.step:.4g}, level {level:.4g}; {seconds:.2f} s on {describe(ctx)})")
+    vertices, triangles, watertight = stats
+    from_checkpoint = f", {resumed} of {store.pairs} slabs from the checkpoint" if resumed else ""
+    print(f"{'replaced' if existed else 'wrote'} {out} ({vertices} vertices, {triangles} triangles, "
+          f"{'watertight' if watertight else 'not watertight'}{', coloured' if colour else ''}; "
+          f"{nx}x{ny}x{nz} grid of {grid.step:.4g}, level {level:.4g}{from_checkpoint}; {seconds:.2f} s on "
+          f"{describe(ctx)})")
     return 0
+
+
+def _note(text: str) -> None:
+    print(f"mandelbulb: note: {text}", file=sys.stderr)
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _extract(ctx, scene: Scene, grid: Grid, level: float, store: SlabStore) -> None:
+    """The missing pieces into the store, with a progress bar over the slab pairs."""
+    from app.progress import bar
+
+    progress = bar(store.pairs, "mesh", "slab", initial=store.done, disable=not sys.stderr.isatty())
+    try:
+        extract_into(ctx, scene, grid, level, store, lambda: progress.update(1))
+    finally:
+        progress.close()
+
+
+def _write(ctx, scene: Scene, args, grid: Grid, level: float, store: SlabStore, suffix: str, colour: bool):
+    """The file from the store's pieces, into store.partial(suffix): streamed where no whole-mesh step is
+    asked for, else through the whole mesh; (vertices, triangles, watertight)."""
+    from app.gpu.slab_sampler import AlbedoSampler
+
+    parts = Pieces(store, grid)
+    if parts.triangles == 0:
+        raise UserError("the box holds no surface: nothing to write (try the default box)")
+    path = store.partial(suffix)
+    albedo = AlbedoSampler(ctx, scene) if colour else None
+    try:
+        if suffix in STREAMED_SUFFIXES and not args.largest and args.max_triangles is None:
+            edges = EdgeCheck()
+            if suffix == ".stl":
+                write_stl(path, parts, edges)
+            else:
+                write_ply(path, parts, (lambda v, n: vertex_colours(albedo, v, n, level, suffix)) if colour else None,
+                          edges)
+            return parts.vertices, parts.triangles, edges.watertight
+        mesh = whole_mesh(parts)
+        if args.largest:
+            mesh = largest_part(mesh)
+        if args.max_triangles is not None and len(mesh.faces) > args.max_triangles:
+            mesh = decimate(mesh, args.max_triangles)
+            if not mesh.is_watertight:
+                print(f"mandelbulb: warning: decimated to {len(mesh.faces)} triangles the mesh is not watertight: a "
+                      "larger --max-triangles (or a smaller --resolution) keeps it closed", file=sys.stderr)
+        if colour:
+            mesh.visual.vertex_colors = vertex_colours(albedo, mesh.vertices, mesh.vertex_normals, level, suffix)
+        mesh.export(path, file_type=suffix[1:])
+        return len(mesh.vertices), len(mesh.faces), mesh.is_watertight
+    finally:
+        if albedo is not None:
+            albedo.release()

@@ -15,7 +15,7 @@ from app.cli import main
 from app.gpu.renderer import Renderer
 from app.model.camera import basis
 from app.model.params import load_scene
-from app.output import mesh
+from app.output import mesh, mesh_slabs
 from app.reference import mandelbox
 
 #: the grid of the CI tests: small enough for llvmpipe, fine enough for the front view's silhouette
@@ -42,7 +42,7 @@ def test_the_stitched_pairs_are_marching_cubes_on_the_whole_grid():
     field = (field + 0.1 * np.sin(7 * p[..., 2])).astype("f4")
     level = 0.05
     v, f = mesh.extract(lambda n: field[:, :, n], grid, level)
-    prepared = np.stack([mesh._prepare(field[:, :, n], level, grid.step, n in (0, grid.counts[2] - 1))
+    prepared = np.stack([mesh_slabs.prepare(field[:, :, n], level, grid.step, n in (0, grid.counts[2] - 1))
                          for n in range(grid.counts[2])], axis=2)
     wv, wf, _, _ = marching_cubes(prepared, level, method="lewiner", gradient_direction="descent")
     assert len(v) == len(wv) and len(f) == len(wf)

@@ -1,0 +1,239 @@
+"""A mesh export's geometry, slab pair by slab pair, and its checkpoint.
+
+scikit-image's marching cubes extracts the level set from each block of two adjacent z-slabs of the grid
+(`pieces`); blocks k-1..k and k..k+1 share plane k, and a vertex there lies on a grid edge of that plane that
+both blocks compute from the same two samples in the same way, so its float32 coordinates are equal to the bit
+and key the merge: the upper block reuses the lower block's vertex (`Seam`). Pair k's piece is the vertices it
+adds, as scikit-image gives them (float32 grid coordinates, z 0 or 1 on the pair's planes or between), and its
+triangles as indices into all the vertices so far (int32). A piece's world coordinates are
+origin + step * (v + (0, 0, k - 1)) in float64 (`Grid.world`); its triangles refer to its own vertices and to
+those of the piece before it, never further back.
+
+The checkpoint (`SlabStore`, app/output/checkpoint.py's folder `.NAME.DIGEST.mesh` beside the output) keeps
+every finished piece as two .npy files, so that a run stopped at any moment (Ctrl-C, SIGTERM, kill -9)
+resumes after the last piece it finished: the seam is rebuilt from that piece's vertices on its upper plane,
+which are the bits the uninterrupted run kept. The writers then read the pieces back in order
+(app/output/mesh_files.py), so a resumed export's file is byte for byte an uninterrupted one's. On disk the
+checkpoint takes about 18 bytes a triangle (12 for its indices, 6 for its share of the vertices).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from app.errors import UserError
+from app.output.checkpoint import LOCK, Kind, open_checkpoint, remove_path
+from app.output.images import ImageError
+
+#: samples closer to the level than this (in voxels) are moved off it, so that every vertex lies strictly
+#: inside its grid edge: its coordinates then tell plane vertices from edge vertices exactly
+NUDGE = 1e-3
+#: the layout of a checkpoint folder (part of its digest: a new layout never resumes an old one)
+CHECKPOINT_LAYOUT = 1
+MANIFEST = "mesh.json"
+MESH = Kind(".mesh", MANIFEST, "mesh", "exporting this mesh", "slabs", "*-f.npy")
+#: a piece's triangles are int32 indices (what PLY stores): this many vertices at most
+MAX_VERTICES = 2 ** 31 - 1
+
+
+@dataclass(frozen=True)
+class Grid:
+    """Sample (i, j, k) lies at origin + step * (i, j, k), i < counts[0], j < counts[1], k < counts[2]."""
+    origin: tuple[float, float, float]
+    step: float
+    counts: tuple[int, int, int]
+
+    def world(self, ijk: np.ndarray) -> np.ndarray:
+        return np.asarray(self.origin) + self.step * ijk
+
+    def piece_world(self, k: int, v: np.ndarray) -> np.ndarray:
+        """Pair k's piece's vertices (float32 grid coordinates within the pair) in world units, float64."""
+        return self.world(v.astype(np.float64) + (0.0, 0.0, k - 1))
+
+
+def prepare(slab: np.ndarray, level: float, step: float, face: bool) -> np.ndarray:
+    """A slab ready for marching cubes: values within NUDGE voxels of the level moved above it, and the
+    grid's outer faces (its edge rows and columns, and the whole slab on the first and last planes) at
+    least one voxel above it, so that the surface is closed on the box."""
+    s = np.where(np.abs(slab - level) < NUDGE * step, np.float32(level + NUDGE * step), slab).astype("f4")
+    floor = np.float32(level + step)
+    if face:
+        return np.maximum(s, floor)
+    for edge in (s[0], s[-1], s[:, 0], s[:, -1]):
+        np.maximum(edge, floor, out=edge)
+    return s
+
+
+def _keys(xy: np.ndarray) -> np.ndarray:
+    """A plane vertex's exact float32 (x, y) as one integer."""
+    return np.ascontiguousarray(xy, dtype="f4").view("u8").ravel()
+
+
+class Seam:
+    """The vertices of the last pair on its upper plane (sorted by key, with their indices) and the count
+    of vertices so far: what the next pair joins to."""
+
+    def __init__(self, count: int = 0):
+        self.keys, self.index, self.count = np.zeros(0, "u8"), np.zeros(0, np.int64), count
+
+    @classmethod
+    def after(cls, v: np.ndarray, first: int) -> "Seam":
+        """The seam above a piece with vertices `v`, numbered from `first`."""
+        seam = cls(first + len(v))
+        upper = np.flatnonzero(v[:, 2] == 1.0)
+        keys = _keys(v[upper, :2])
+        order = np.argsort(keys)
+        seam.keys, seam.index = keys[order], first + upper[order]
+        return seam
+
+    def join(self, k: int, v: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Pair k's marching cubes output (vertices in pair coordinates, triangles into them) as its piece:
+        the vertices it adds and its triangles into all vertices so far; the seam moves up to plane k."""
+        on_lower = v[:, 2] == 0.0
+        index = np.empty(len(v), np.int64)
+        keys = _keys(v[on_lower, :2])
+        at = np.minimum(np.searchsorted(self.keys, keys), max(len(self.keys) - 1, 0))
+        if len(keys) and (len(self.keys) == 0 or np.any(self.keys[at] != keys)):
+            raise RuntimeError(f"mesh seam at plane {k - 1}: a vertex there has no twin in the pair below")
+        index[on_lower] = self.index[at] if len(keys) else 0
+        fresh = ~on_lower
+        added = int(fresh.sum())
+        if self.count + added > MAX_VERTICES:
+            raise UserError(f"the mesh has more than {MAX_VERTICES} vertices: give a smaller --resolution")
+        index[fresh] = self.count + np.arange(added)
+        piece_v = np.ascontiguousarray(v[fresh], dtype="f4")
+        first, self.count = self.count, self.count + added
+        after = Seam.after(piece_v, first)
+        if len(np.unique(after.keys)) != len(after.keys):
+            raise RuntimeError(f"mesh seam at plane {k}: two vertices share a position")
+        self.keys, self.index = after.keys, after.index
+        return piece_v, index[f].astype(np.int32)
+
+
+def empty_piece() -> tuple[np.ndarray, np.ndarray]:
+    return np.zeros((0, 3), "f4"), np.zeros((0, 3), np.int32)
+
+
+def pieces(slabs, grid: Grid, level: float, start: int = 1, seam: Seam | None = None):
+    """(k, vertices, triangles) of each pair k >= start of the field that `slabs(k)` gives plane by plane
+    (float32 (nx, ny)), joined at `seam` (the one above pair start - 1; a new one for start 1)."""
+    from skimage.measure import marching_cubes
+
+    nz = grid.counts[2]
+    seam = seam or Seam()
+    below = prepare(slabs(start - 1), level, grid.step, start - 1 == 0)
+    for k in range(start, nz):
+        above = prepare(slabs(k), level, grid.step, k == nz - 1)
+        block = np.stack([below, above], axis=2)
+        below = above
+        if not block.min() < level < block.max():
+            seam = Seam(seam.count)
+            yield (k, *empty_piece())
+            continue
+        v, f, _, _ = marching_cubes(block, level, method="lewiner", gradient_direction="descent")
+        yield (k, *seam.join(k, v, f))
+
+
+# -- the checkpoint --------------------------------------------------------------------------------
+class SlabStore:
+    """A mesh export's checkpoint folder: the pieces of pairs 1..done (`save`, `load`, `sizes`), the
+    partial output file (`partial`) and its lock. `open` finds, resumes or removes earlier ones."""
+
+    def __init__(self, folder: Path, lock_fd: int, pairs: int):
+        self.folder, self._lock, self.pairs = folder, lock_fd, pairs
+        self.sizes: list[tuple[int, int]] = []       # (vertices, triangles) of pairs 1, 2, ...
+        self.resumed = 0
+
+    @property
+    def done(self) -> int:
+        return len(self.sizes)
+
+    @classmethod
+    def open(cls, out, settings: dict, pairs: int, say=None) -> "SlabStore":
+        """The checkpoint of `out` for `settings` (mesh_settings): resumed where one is left (say() tells
+        how many slabs it holds), else new; a left-over one of `out` with other settings is removed."""
+        say = say or (lambda text: None)
+        folder, lock_fd, kept = open_checkpoint(MESH, out, settings, pairs, CHECKPOINT_LAYOUT, say)
+        store = cls(folder, lock_fd, pairs)
+        if kept:
+            store._find_pieces()
+            if store.done:
+                say(f"resuming {out} from its checkpoint {folder.name}: {store.done} of {pairs} slabs are done")
+        return store
+
+    def partial(self, suffix: str) -> Path:
+        """The output file while it is written (renamed into place once complete)."""
+        return self.folder / f"partial{suffix}"
+
+    def _path(self, k: int, what: str) -> Path:
+        return self.folder / f"{k:05d}-{what}.npy"
+
+    def _find_pieces(self) -> None:
+        """The complete pieces of pairs 1, 2, ... up to the first missing one; anything else of an earlier
+        run (temporary files, pieces after a gap) is removed."""
+        keep = {MANIFEST, LOCK}
+        for k in range(1, self.pairs + 1):
+            nv = _rows(self._path(k, "v"), np.float32)
+            nf = _rows(self._path(k, "f"), np.int32)
+            if nv is None or nf is None:
+                break
+            self.sizes.append((nv, nf))
+            keep |= {self._path(k, "v").name, self._path(k, "f").name}
+        for path in self.folder.iterdir():
+            if path.name not in keep:
+                remove_path(path)
+        self.resumed = self.done
+
+    def seam(self) -> Seam:
+        """The seam above the last finished pair."""
+        if not self.done:
+            return Seam()
+        v, _ = self.load(self.done)
+        return Seam.after(v, sum(nv for nv, _ in self.sizes) - len(v))
+
+    def save(self, k: int, v: np.ndarray, f: np.ndarray) -> None:
+        """Pair k's piece (k = done + 1): each file written under a temporary name and renamed, the
+        triangles last, so a piece is complete or absent."""
+        assert k == self.done + 1
+        for what, a in (("v", v), ("f", f)):
+            path = self._path(k, what)
+            tmp = path.with_name(path.name + ".tmp")
+            try:
+                with open(tmp, "wb") as file:
+                    np.save(file, np.ascontiguousarray(a), allow_pickle=False)
+                os.replace(tmp, path)
+            except OSError as e:
+                remove_path(tmp)
+                raise ImageError(f"cannot write the checkpoint {str(path)!r}: {e.strerror or e}") from None
+        self.sizes.append((len(v), len(f)))
+
+    def load(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        return (np.load(self._path(k, "v"), allow_pickle=False), np.load(self._path(k, "f"), allow_pickle=False))
+
+    def release(self) -> None:
+        """Unlock, keeping the folder for the next run."""
+        if self._lock is not None:
+            os.close(self._lock)
+            self._lock = None
+
+    def remove(self) -> None:
+        self.release()
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+
+def _rows(path: Path, dtype) -> int | None:
+    """The rows of a complete .npy file of (rows, 3) `dtype`, or None."""
+    with contextlib.suppress(Exception), open(path, "rb") as f:
+        read_header = {(1, 0): np.lib.format.read_array_header_1_0,
+                       (2, 0): np.lib.format.read_array_header_2_0}[np.lib.format.read_magic(f)]
+        shape, fortran, kind = read_header(f)
+        if len(shape) == 2 and shape[1] == 3 and kind == np.dtype(dtype) and not fortran and \
+                path.stat().st_size == f.tell() + shape[0] * 3 * kind.itemsize:
+            return shape[0]
+    return None
