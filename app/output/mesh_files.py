@@ -17,9 +17,9 @@ piece's vertex from those two pairs alone is the whole mesh's to the bit.
 
 GLB and OBJ, and the whole-mesh steps (--largest, --max-triangles), take the whole mesh (`whole_mesh`).
 
-Watertight (`EdgeCheck`): every directed edge of a triangle occurs once, and its reverse once (so every edge
-has exactly two triangles, wound opposite ways: closed and consistently oriented), checked piece by piece: an
-edge not yet matched is kept only while it lies on the last pair's upper plane, where the next pair may match it.
+Watertight (`EdgeCheck`): every edge has exactly two triangles, which run it in opposite directions (closed
+and consistently oriented), checked piece by piece: an edge not yet matched is kept only while it may lie on
+the last pair's upper plane, where the next pair may match it.
 """
 
 from __future__ import annotations
@@ -152,10 +152,14 @@ def write_ply(path, pieces: Pieces, colours=None, edges: "EdgeCheck | None" = No
 
 class EdgeCheck:
     """Whether the triangles given piece by piece (`add`) close up, consistently oriented (the module's
-    rule); `watertight` once all are given."""
+    rule); `watertight` once all are given.
+
+    An edge a -> b is the number (min(a, b) << 32 | max(a, b)) << 1 | (a < b), indices below 2^31: sorted,
+    an edge's two triangles lie side by side, the one that runs it upwards right after the other; a number
+    alone is an open edge."""
 
     def __init__(self):
-        self.open = np.zeros(0, np.uint64)            # directed edges a -> b, as a << 32 | b, not yet matched
+        self.open = np.zeros(0, np.uint64)            # edges not yet matched
         self.broken = False
 
     def add(self, faces: np.ndarray, first: int) -> None:
@@ -163,15 +167,18 @@ class EdgeCheck:
         no triangle to come."""
         f = faces.astype(np.uint64)
         a, b = f.ravel(), f[:, [1, 2, 0]].ravel()
-        edges = np.sort(np.concatenate([self.open, a << np.uint64(32) | b]))
-        if len(edges) > 1 and np.any(edges[1:] == edges[:-1]):
-            self.broken = True                              # an edge twice the same way
-        reverse = (edges & np.uint64(0xFFFFFFFF)) << np.uint64(32) | edges >> np.uint64(32)
-        at = np.minimum(np.searchsorted(edges, reverse), max(len(edges) - 1, 0))
-        matched = edges[at] == reverse if len(edges) else np.zeros(0, bool)
-        self.open = edges[~matched]
-        ends = np.minimum(self.open >> np.uint64(32), self.open & np.uint64(0xFFFFFFFF))
-        if np.any(ends < np.uint64(first)):
+        lo, hi = np.minimum(a, b), np.maximum(a, b)
+        edges = np.sort(np.concatenate([self.open, (lo << np.uint64(32) | hi) << np.uint64(1) | (a < b)]))
+        if not len(edges):
+            return
+        undirected = edges >> np.uint64(1)
+        starts = np.flatnonzero(np.concatenate([[True], undirected[1:] != undirected[:-1]]))
+        sizes = np.diff(np.append(starts, len(edges)))
+        pairs = starts[sizes == 2]
+        if np.any(sizes > 2) or np.any(edges[pairs + 1] != edges[pairs] + np.uint64(1)):
+            self.broken = True                              # three triangles on an edge, or two the same way
+        self.open = edges[starts[sizes == 1]]
+        if np.any(self.open >> np.uint64(33) < np.uint64(first)):
             self.broken = True                              # no later triangle can reach it
 
     @property

@@ -1,15 +1,22 @@
 """app/output/mesh.py (`mandelbulb mesh`): the exported surface is closed and consistently oriented, lies on
 the float64 DE's level set, looks from the front camera like the ray-marched image of that level set, works
-for the Mandelbox through the same path, and bad input is one line with nothing written."""
+for the Mandelbox through the same path, bad input is one line with nothing written, and a killed export
+resumes to the same file."""
 
 import contextlib
 import dataclasses
 import io
 import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 import trimesh
+from helpers import ROOT
 
 from app.cli import main
 from app.gpu.renderer import Renderer
@@ -236,3 +243,38 @@ def test_bad_input_is_one_line(tmp_path, monkeypatch, extra, needle):
     assert code == 2 and len(lines) == 1 and lines[0].startswith("mandelbulb: error: "), lines
     assert needle in lines[0]
     assert os.listdir(tmp_path) == []
+
+
+# -- kills and checkpoints --------------------------------------------------------------------------
+#: 191 slab pairs, coloured and streamed: about 2 s on llvmpipe, time to stop it part-way
+SLOW = ["mesh", "--resolution", "192"]
+
+
+def pieces_in_checkpoint(folder: Path) -> int:
+    return sum(1 for c in folder.glob(".*.mesh") for _ in c.glob("*-f.npy"))
+
+
+def test_a_killed_export_resumes_to_the_same_bytes_and_leaves_nothing(tmp_path):
+    """kill -9 once part of the slabs are checkpointed: the next run says it resumes, samples only the slabs
+    after the last finished one, and its file is byte for byte an uninterrupted run's; then nothing but the
+    file is left (no checkpoint, no partial file)."""
+    out = tmp_path / "run" / "bulb.ply"
+    out.parent.mkdir()
+    proc = subprocess.Popen([sys.executable, "-m", "app", *SLOW, "--out", str(out)], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "PYTHONPATH": str(ROOT)})
+    deadline = time.monotonic() + 120
+    while pieces_in_checkpoint(out.parent) < 60 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.005)
+    proc.kill()
+    proc.communicate(timeout=60)
+    assert proc.returncode == -signal.SIGKILL
+    kept = pieces_in_checkpoint(out.parent)
+    assert 60 <= kept < 191 and not out.exists()
+    code, text, err = run([*SLOW, "--out", str(out)])
+    assert code == 0 and f": {kept} of 191 slabs are done" in err[0]
+    assert f"{kept} of 191 slabs from the checkpoint" in text
+    assert sorted(p.name for p in out.parent.iterdir()) == [out.name]
+    reference = tmp_path / "bulb.ply"
+    assert run([*SLOW, "--out", str(reference)])[0] == 0
+    assert out.read_bytes() == reference.read_bytes()

@@ -1,0 +1,130 @@
+"""app/output/mesh_files.py and mesh_slabs.py without a GPU: the streamed STL and PLY are trimesh's writes of
+the whole mesh byte for byte and read back as the same mesh; the edge check is trimesh's watertightness (and
+orientation) on closed and broken meshes; a checkpoint resumed at any pair gives the uninterrupted pieces."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from app.output import mesh_files, mesh_slabs
+from app.output.mesh_slabs import Grid, SlabStore
+
+GRID = Grid((-1.0, -1.0, -1.0), 2.0 / 30, (31, 29, 27))
+LEVEL = 0.05
+SETTINGS = {"field": "two blobs and a wave"}
+
+
+def field() -> np.ndarray:
+    """Two overlapping spheres rippled along z (a saddle) and a small one apart, float32 (nx, ny, nz)."""
+    i, j, k = np.meshgrid(*(np.arange(n) for n in GRID.counts), indexing="ij")
+    p = GRID.world(np.stack([i, j, k], axis=-1))
+    d = np.minimum(np.linalg.norm(p - (0.3, 0, 0), axis=-1), np.linalg.norm(p + (0.3, 0.1, 0), axis=-1)) - 0.4
+    apart = np.linalg.norm(p - (0.7, 0.7, -0.7), axis=-1) - 0.15
+    return np.minimum(d + 0.1 * np.sin(7 * p[..., 2]), apart).astype("f4")
+
+
+@pytest.fixture(scope="module")
+def samples():
+    return field()
+
+
+def filled_store(tmp_path, samples, name="m.stl") -> SlabStore:
+    store = SlabStore.open(tmp_path / name, SETTINGS, GRID.counts[2] - 1)
+    for k, v, f in mesh_slabs.pieces(lambda n: samples[:, :, n], GRID, LEVEL):
+        store.save(k, v, f)
+    return store
+
+
+def albedo(points):
+    """A colour that varies over the surface, for the colour path without a GPU."""
+    return (np.abs(np.sin(5 * points)) * 0.9 + 0.05).astype("f4")
+
+
+def colours(v, n):
+    return mesh_files.encode_colours(albedo(v - 0.02 * n), ".ply")
+
+
+def test_streamed_stl_and_ply_are_trimesh_whole_mesh_writes_byte_for_byte(tmp_path, samples):
+    store = filled_store(tmp_path, samples)
+    parts = mesh_files.Pieces(store, GRID)
+    whole = mesh_files.whole_mesh(parts)
+    assert len(whole.faces) == parts.triangles > 1000 and len(whole.vertices) == parts.vertices
+    assert len(whole.split(only_watertight=False)) == 2
+
+    mesh_files.write_stl(tmp_path / "streamed.stl", parts)
+    whole.export(tmp_path / "whole.stl")
+    assert (tmp_path / "streamed.stl").read_bytes() == (tmp_path / "whole.stl").read_bytes()
+
+    mesh_files.write_ply(tmp_path / "plain.ply", parts)
+    mesh_files.whole_mesh(parts).export(tmp_path / "plain-whole.ply")
+    assert (tmp_path / "plain.ply").read_bytes() == (tmp_path / "plain-whole.ply").read_bytes()
+
+    mesh_files.write_ply(tmp_path / "coloured.ply", parts, colours)
+    whole.visual.vertex_colors = colours(whole.vertices, whole.vertex_normals)
+    whole.export(tmp_path / "coloured-whole.ply")
+    assert (tmp_path / "coloured.ply").read_bytes() == (tmp_path / "coloured-whole.ply").read_bytes()
+
+    back = trimesh.load(tmp_path / "coloured.ply", process=False)
+    assert np.array_equal(back.faces, whole.faces)
+    assert np.array_equal(back.vertices, whole.vertices.astype("f4"))
+    assert len(np.unique(back.visual.vertex_colors, axis=0)) > 50
+    store.remove()
+
+
+def test_the_edge_check_is_trimesh_watertight_and_winding_consistent(tmp_path, samples):
+    store = filled_store(tmp_path, samples)
+    parts = mesh_files.Pieces(store, GRID)
+    whole = mesh_files.whole_mesh(parts)
+    assert whole.is_watertight and whole.is_winding_consistent
+
+    def check(faces_of_pieces):
+        edges = mesh_files.EdgeCheck()
+        for (_, _, first), f in zip(parts, faces_of_pieces):
+            edges.add(f, first)
+        return edges.watertight
+
+    faces = [f for _, f, _ in parts]
+    assert check(faces)
+    middle = next(i for i, f in enumerate(faces) if len(f) > 100 and i > 5)
+    holed = [f if i != middle else f[1:] for i, f in enumerate(faces)]
+    flipped = [f if i != middle else np.vstack([f[:1, ::-1], f[1:]]) for i, f in enumerate(faces)]
+    assert not check(holed) and not trimesh.Trimesh(whole.vertices, np.concatenate(holed), process=False).is_watertight
+    assert not check(flipped)
+    assert not trimesh.Trimesh(whole.vertices, np.concatenate(flipped), process=False).is_winding_consistent
+    store.remove()
+
+
+def test_a_checkpoint_resumes_at_any_pair_to_the_same_pieces(tmp_path, samples):
+    """Pieces saved up to pair 12, a temporary file and a damaged piece 13 left behind (a kill mid-write):
+    the store reopened resumes after 12, and going on from its seam gives the uninterrupted pieces."""
+    for sub in ("a", "b"):
+        (tmp_path / sub).mkdir()
+    reference = filled_store(tmp_path / "a", samples)
+    out = tmp_path / "b" / "m.stl"
+    store = SlabStore.open(out, SETTINGS, GRID.counts[2] - 1)
+    for k, v, f in mesh_slabs.pieces(lambda n: samples[:, :, n], GRID, LEVEL):
+        if k > 13:
+            break
+        store.save(k, v, f)
+    path = store.folder / "00013-f.npy"
+    path.write_bytes(path.read_bytes()[:-7])
+    (store.folder / "00014-v.npy.tmp").write_bytes(b"half")
+    store.release()
+
+    said = []
+    store = SlabStore.open(out, SETTINGS, GRID.counts[2] - 1, say=said.append)
+    assert store.done == 12 and said == [f"resuming {out} from its checkpoint {store.folder.name}: 12 of 26 slabs "
+                                         "are done"]
+    assert sorted(p.name for p in store.folder.iterdir())[-3:] == ["00012-v.npy", "lock", "mesh.json"]
+    for k, v, f in mesh_slabs.pieces(lambda n: samples[:, :, n], GRID, LEVEL, store.done + 1, store.seam()):
+        store.save(k, v, f)
+    for k in range(1, GRID.counts[2]):
+        for a, b in zip(store.load(k), reference.load(k)):
+            assert a.dtype == b.dtype and np.array_equal(a, b)
+    store.release()
+
+    said.clear()
+    SlabStore.open(out, {"field": "another"}, GRID.counts[2] - 1, say=said.append).remove()
+    assert said == [f"removed {store.folder.name}, the checkpoint of an earlier mesh to m.stl with other settings "
+                    "(26 of 26 slabs)"]
+    assert list(out.parent.iterdir()) == []
