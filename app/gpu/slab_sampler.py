@@ -84,7 +84,8 @@ class AlbedoSampler:
             self.inp.write(chunk.tobytes())
             prog["uCount"].value = len(chunk)
             prog.run((len(chunk) + 63) // 64)
-            out[start:start + len(chunk)] = np.frombuffer(self.res.read(size=16 * len(chunk)), "f4").reshape(-1, 4)[:, :3]
+            read = np.frombuffer(self.res.read(size=16 * len(chunk)), "f4").reshape(-1, 4)
+            out[start:start + len(chunk)] = read[:, :3]
         return out
 
     def release(self) -> None:

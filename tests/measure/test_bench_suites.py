@@ -209,6 +209,27 @@ def test_the_render_measurement_times_a_child_and_stops_it_at_the_cap(tmp_path):
     assert row["stopped"] and row["rc"] != 0 and row["seconds"] < 0.5 + 10.0
 
 
+def test_the_mesh_suite_runs_in_smoke_mode_at_a_small_resolution(tmp_path, capsys):
+    """`bench --suite mesh --resolution 40`: each export a child whose time, memory, triangles and
+    watertightness are in its row and its table; the issue's targets read from them; no file left behind."""
+    out = tmp_path / "run"
+    assert main(["bench", "--suite", "mesh", "--resolution", "40", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["complete"] and manifest["overrides"]["resolution"] == 40
+    assert manifest["command"].endswith("--resolution 40")
+    for name in ("mesh-1024", "mesh-2048"):
+        data = json.loads((out / f"{name}.json").read_text())
+        (row,) = data["rows"]
+        assert data["complete"] and data["resolution"] == 40 and row["scene"] == "front"
+        assert row["rc"] == 0 and row["watertight"] is True and row["triangles"] > 5000
+        assert row["seconds"] > row["mesh_seconds"] > 0 and row["max_rss_mib"] > 10
+        assert row["command"] == "mandelbulb mesh --scene front --resolution 40 --out front-40.stl"
+        assert f"| front | 40 | {row['triangles']:,d} | yes |" in (out / f"{name}.md").read_text()
+    assert "| `mandelbulb mesh` of front at 1024^3 to STL: 60 s | <= 60.0 s | issue 27 | mesh: mesh-1024 |" in printed
+    assert "mesh: mesh-2048 | 1 (1: watertight) | met |" in printed
+
+
 def test_animate_measurement_writes_frames_and_a_video(gl_context):
     from app.measure.bench.outputs import FLIGHT_PATH, flight_duration, measure_animate
     from app.output.path import Flight, load_path
@@ -226,6 +247,8 @@ def test_animate_measurement_writes_frames_and_a_video(gl_context):
     (["--suite", "counts", "--width", "16"], "needs both --width and --height"),
     (["--suite", "counts", "--pack", "x.zip"], "--pack must name a .tgz"),
     (["--pack", "x.tgz"], "--pack goes with --suite"),
+    (["--resolution", "64"], "--resolution goes with --suite"),
+    (["--suite", "mesh", "--resolution", "5"], "--resolution must be in [8, 4096]"),
 ])
 def test_bad_suite_input_is_one_line(argv, message, capsys):
     assert main(["bench", *argv]) == 2

@@ -37,6 +37,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--frames", type=int, default=None,
                         help="timed frames per configuration (default 30; sweep 10; with --suite: every "
                              "measurement's frames)")
+    parser.add_argument("--resolution", type=int, default=None,
+                        help="with --suite: every mesh measurement's grid points per side (a smoke run)")
     parser.add_argument("--warmup", type=int, default=3, help="untimed frames first (default 3, at least 1)")
     parser.add_argument("--passes", default=None,
                         help="pass types of passes 2 and 3 to run side by side (fragment, compute; default: "

@@ -1,11 +1,11 @@
 """The commands that write files, timed as a user runs them: `mandelbulb animate` of a flight to PNG
-frames and to a video, `mandelbulb render` of a still or a poster.
+frames and to a video, `mandelbulb render` of a still or a poster, `mandelbulb mesh` of a grid.
 
 animate runs in this process (its time is the command's from its call to its return: the GL
 context, the compiles, every frame rendered, read back and written, and for a video the encoding;
 not Python's start); its refusal (an error) is recorded in its row. render runs as a child
 process, so that its peak resident memory is its own (os.wait4's ru_maxrss), and its time is the
-child's wall time, Python's start included. The files
+child's wall time, Python's start included; so does mesh. The files
 go to a temporary folder that is removed afterwards. A stop (a cap, Ctrl-C) ends the command with
 SIGTERM, which both commands handle by keeping nothing partial, and records what it had done.
 """
@@ -198,11 +198,11 @@ def _reap(proc) -> tuple[int, object]:
     return status, usage
 
 
-_SECONDS = re.compile(r", ([0-9.]+) s on ")
+_SECONDS = re.compile(r"[,;] ([0-9.]+) s on ")
 
 
 def _reported_seconds(report: str | None) -> float | None:
-    """The seconds a render's report line gives for its own work (from its context on, without
+    """The seconds a render's or a mesh's report line gives for its own work (from its context on, without
     Python's start), or None."""
     match = _SECONDS.search(report or "")
     return float(match.group(1)) if match else None
@@ -218,4 +218,58 @@ def render_markdown(out: dict) -> str:
               for r in out.get("rows", [])]
     return "\n".join(lines)
 
+
+def measure_mesh(ctx, m, out: dict) -> None:
+    """Measurement `m`: `mandelbulb mesh` of each of its scenes at m.resolution to an STL file as a child
+    process; per export its wall seconds, peak resident memory, triangles and whether the report says
+    watertight. Fills `out["rows"]` as it goes."""
+    rows = []
+    out.update(resolution=m.resolution, rows=rows)
+    progress = Steps(len(m.scenes), m.name)
+    try:
+        with tempfile.TemporaryDirectory(prefix="mandelbulb-bench-") as tmp:
+            for name in m.scenes:
+                argv = ["mesh", "--scene", name, "--resolution", str(m.resolution)]
+                row = {"scene": name, "resolution": m.resolution,
+                       "command": "mandelbulb " + " ".join(argv) + f" --out {name}-{m.resolution}.stl"}
+                rows.append(row)
+                row.update(run_child([sys.executable, "-m", "app", *argv, "--out",
+                                      str(Path(tmp) / f"{name}-{m.resolution}.stl")]))
+                row["mesh_seconds"] = row.pop("render_seconds")
+                row.update(_mesh_counts(row["report"]))
+                for f in Path(tmp).iterdir():   # a stopped export leaves its checkpoint folder
+                    shutil.rmtree(f) if f.is_dir() else f.unlink()
+                if row["stopped"]:
+                    raise KeyboardInterrupt
+                progress.step(f"{name}: {fnum(row['seconds'], '.2f')} s, {fnum(row['max_rss_mib'], '.0f')} MiB, "
+                              f"{row.get('triangles')} triangles")
+    finally:
+        progress.close()
+
+
+_MESH_COUNTS = re.compile(r"\((\d+) vertices, (\d+) triangles, (watertight|not watertight)")
+
+
+def _mesh_counts(report: str | None) -> dict:
+    """Vertices, triangles and watertightness from a mesh's report line (none where it has none)."""
+    match = _MESH_COUNTS.search(report or "")
+    if not match:
+        return {"vertices": None, "triangles": None, "watertight": None}
+    return {"vertices": int(match.group(1)), "triangles": int(match.group(2)),
+            "watertight": match.group(3) == "watertight"}
+
+
+WATERTIGHT = {True: "yes", False: "no", None: "-"}
+
+
+def mesh_markdown(out: dict) -> str:
+    lines = [f"`mandelbulb mesh` at {out.get('resolution')}^3 to STL (a child process: its wall time, Python's "
+             "start included, and its peak resident memory)", "",
+             "| scene | resolution | triangles | watertight | seconds | mesh's own seconds | peak memory MiB | exit |",
+             "|---|---|---|---|---|---|---|---|"]
+    lines += [f"| {r['scene']} | {r['resolution']} | {fnum(r.get('triangles'), ',d', '-')} | "
+              f"{WATERTIGHT[r.get('watertight')]} | {fnum(r.get('seconds'), '.2f')} | "
+              f"{fnum(r.get('mesh_seconds'), '.2f', '-')} | {fnum(r.get('max_rss_mib'), '.0f')} | "
+              f"{'stopped' if r.get('stopped') else r.get('rc')} |" for r in out.get("rows", [])]
+    return "\n".join(lines)
 

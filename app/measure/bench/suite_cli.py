@@ -22,7 +22,7 @@ from app.errors import UserError
 from app.output.atomic import write_text
 
 #: the bench flags that go with --suite (its others are what a suite declares for itself)
-SUITE_FLAGS = ("width", "height", "frames", "out", "gpu", "suite", "list_suites", "pack", "commit", "check")
+SUITE_FLAGS = ("width", "height", "frames", "resolution", "out", "gpu", "suite", "list_suites", "pack", "commit", "check")
 
 
 def run(args) -> int:
@@ -52,6 +52,8 @@ def run_suite_command(args) -> int:
         raise UserError("--width and --height must be in [1, 16384]")
     if args.frames is not None and args.frames < 1:
         raise UserError("--frames must be at least 1")
+    if args.resolution is not None and not 8 <= args.resolution <= 4096:
+        raise UserError("--resolution must be in [8, 4096]")
     pack_path = Path(args.pack) if args.pack is not None else None
     if pack_path is not None:
         results_folder.check_pack(pack_path)
@@ -70,14 +72,16 @@ def run_suite_command(args) -> int:
     plot = _matplotlib_available()
     results_folder.make_folder(folder)
     try:
-        planned = plan_suite(suite, folder, size=size, frames=args.frames, flip=flip, plot=plot)
+        planned = plan_suite(suite, folder, size=size, frames=args.frames, resolution=args.resolution, flip=flip,
+                             plot=plot)
     except BaseException:
         shutil.rmtree(folder, ignore_errors=True)      # nothing measured: leave no empty folder
         raise
     manifest = {"suite": suite.name, "date": today.date().isoformat(), "commit": commit, "gpu": gpu,
                 "driver": ctx.info.get("GL_VERSION"), "command": _command(args, folder, pack_path),
                 "files": {}, "device": describe(ctx), "started_utc": today.isoformat(timespec="seconds"),
-                "what": suite.what, "overrides": {"size": list(size) if size else None, "frames": args.frames},
+                "what": suite.what, "overrides": {"size": list(size) if size else None, "frames": args.frames,
+                              "resolution": args.resolution},
                 **({"commit_dirty": dirty} if dirty is not None else {}),
                 **({} if flip else {"without": ["FLIP (pip install flip-evaluator)"]}),
                 **({} if plot else {"without_plot": "matplotlib is not installed"})}
@@ -102,7 +106,8 @@ def _refuse_declared(args) -> None:
             continue
         if getattr(args, action.dest, action.default) != action.default:
             raise UserError(f"--suite declares its own measurements: {action.option_strings[0]} does not go with "
-                            f"it (a suite takes --width and --height, --frames, --out, --pack, --commit, --gpu)")
+                            f"it (a suite takes --width and --height, --frames, --resolution, --out, --pack, --commit, "
+                            f"--gpu)")
 
 
 def _matplotlib_available() -> bool:
@@ -122,6 +127,8 @@ def _command(args, folder: Path, pack_path: Path | None) -> str:
         argv += ["--width", str(args.width), "--height", str(args.height)]
     if args.frames is not None:
         argv += ["--frames", str(args.frames)]
+    if args.resolution is not None:
+        argv += ["--resolution", str(args.resolution)]
     if args.gpu:
         argv += ["--gpu", str(args.gpu)]
     return shlex.join(argv)

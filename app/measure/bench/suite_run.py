@@ -39,6 +39,7 @@ KINDS = {
     "flight": (flight.measure_flight, flight.flight_markdown),
     "animate": (outputs.measure_animate, outputs.animate_markdown),
     "render": (outputs.measure_render, outputs.render_markdown),
+    "mesh": (outputs.measure_mesh, outputs.mesh_markdown),
     "antialias": (antialias.measure_antialias, antialias.antialias_markdown),
 }
 BENCH_KINDS = ("table", "sweep")
@@ -60,7 +61,7 @@ class Planned:
         return self.measurement.name
 
 
-def plan_suite(suite: Suite, folder: Path, *, size=None, frames=None, flip: bool = True,
+def plan_suite(suite: Suite, folder: Path, *, size=None, frames=None, resolution=None, flip: bool = True,
                plot: bool = True) -> list[Planned]:
     """Every measurement with the overrides, a bench kind's flags parsed and planned exactly as the
     command line would be (so a declaration that bench refuses fails here, before anything runs);
@@ -69,7 +70,7 @@ def plan_suite(suite: Suite, folder: Path, *, size=None, frames=None, flip: bool
     flip / plot False: FLIP or matplotlib is missing, and the tables go without FLIP or the plot."""
     planned = []
     for m in suite.measurements:
-        m = m.with_overrides(size, frames)
+        m = m.with_overrides(size, frames, resolution)
         if m.kind in BENCH_KINDS:
             parser = argparse.ArgumentParser(prog=f"mandelbulb bench ({m.name})")
             add_arguments(parser)

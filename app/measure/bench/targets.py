@@ -112,6 +112,13 @@ def _seconds(data, row):
     return _of_command(row, row.get("seconds"))
 
 
+def _watertight(data, row):
+    """1 or 0 for a command that finished and said, else None."""
+    if row.get("rc") != 0 or row.get("watertight") is None:
+        return None
+    return 1.0 if row["watertight"] else 0.0
+
+
 def _ceiling_iterations(data, row):
     return row.get("saturated_iterations")
 
@@ -129,12 +136,14 @@ METRICS = {
     "fps": (lambda data, row: row.get("fps") if row.get("frames") else None, "fps", ".1f", 1.0),
     "seconds": (_seconds, "s", ".1f", 1.0),
     "rss_gib": (_rss_gib, "GiB", ".2f", 1.0),
+    "watertight": (_watertight, "(1: watertight)", ".0f", 1.0),
 }
 
 #: issue 26's frame budgets: 500 fps first, then 1000 fps; 60 fps for the deep zooms
 ISSUE_26 = "issue 26"
 ISSUE_25 = "issue 25"
 ISSUE_10 = "issue 10"
+ISSUE_27 = "issue 27"
 CEILING_WHEN_SET = 163e9   # the probe's saturated iterations per second on an H100 when issue 26 was filed
 
 _SHIPPED_4K = (("scene", SCENES), ("method", "accel3"), ("look", DEFAULT_LOOK), ("shadow_rays", SHIPPED_SHADOW_RAYS))
@@ -167,6 +176,14 @@ TARGETS = (
            (("scene", "front"),)),
     Target("poster", "poster", "rss_gib", 2.0, "<=", "a 16384 x 16384 poster with 16 samples: 2 GiB resident "
            "memory", ISSUE_25, (("scene", "front"),)),
+    Target("mesh", "mesh-1024", "seconds", 60.0, "<=", "`mandelbulb mesh` of front at 1024^3 to STL: 60 s", ISSUE_27,
+           (("scene", "front"),)),
+    Target("mesh", "mesh-1024", "rss_gib", 4.0, "<=", "`mandelbulb mesh` of front at 1024^3 to STL: 4 GiB resident "
+           "memory", ISSUE_27, (("scene", "front"),)),
+    Target("mesh", "mesh-2048", "rss_gib", 4.0, "<=", "`mandelbulb mesh` of front at 2048^3 to STL completes, its "
+           "memory not grown with N^3: 4 GiB resident memory, as at 1024^3", ISSUE_27, (("scene", "front"),)),
+    Target("mesh", "mesh-2048", "watertight", 1.0, ">=", "`mandelbulb mesh` of front at 2048^3 to STL: watertight",
+           ISSUE_27, (("scene", "front"),)),
     Target("table-960", "table-960", "speedup_vs_classic", 2.5, ">=", "960 x 960 without shadows, thesis look: "
            "accel3 2.5x as fast as classic in every scene", ISSUE_10,
            _THESIS_960 + (("method", "accel3"), ("shadows", False))),
