@@ -1,6 +1,6 @@
 """A long command's checkpoint: a folder beside its output, `.NAME.DIGEST.SUFFIX`, that keeps the pieces it
 has finished so that a stopped run resumes with them (a poster's tiles: app/output/poster_checkpoint.py; a
-mesh's slabs: app/output/mesh_store.py).
+mesh's slabs: app/output/mesh_slabs.py).
 
 DIGEST is a hash of the settings that the output's bytes depend on. The folder holds a manifest (the output's
 name, the digest, the settings, how many pieces there are) and a lock (flock, released by the kernel when the
