@@ -278,3 +278,24 @@ def test_a_killed_export_resumes_to_the_same_bytes_and_leaves_nothing(tmp_path):
     reference = tmp_path / "bulb.ply"
     assert run([*SLOW, "--out", str(reference)])[0] == 0
     assert out.read_bytes() == reference.read_bytes()
+
+
+def test_the_docs_view_draws_the_mesh_lit_and_in_its_colours(tmp_path, ctx):
+    """A red sphere's PLY through `python -m app.output.mesh_view`: the corners are the background, the
+    disc in the middle is red and lit from the viewer's side (brighter than its darkest part, never black
+    in the middle), about the sphere's share of the picture."""
+    from app.output import mesh_view
+    from app.output.images import read_image
+
+    sphere = trimesh.creation.icosphere(subdivisions=4, radius=1.0)
+    sphere.visual.vertex_colors = np.tile([200, 30, 20, 255], (len(sphere.vertices), 1)).astype(np.uint8)
+    sphere.export(tmp_path / "sphere.ply")
+    assert mesh_view.main([str(tmp_path / "sphere.ply"), str(tmp_path / "sphere.png"), "--size", "96"]) == 0
+    pixels, _ = read_image(tmp_path / "sphere.png")
+    pixels = 255 * np.asarray(pixels, np.float64)                 # read_image gives 0..1
+    background = np.round(255 * mesh_view._linear_to_srgb(np.asarray(mesh_view.BACKGROUND)))
+    assert np.allclose(pixels[0, 0, :3], background, atol=1) and np.allclose(pixels[-1, -1, :3], background, atol=1)
+    drawn = np.abs(pixels[..., :3] - background).max(axis=-1) > 3
+    assert 0.1 < drawn.mean() < 0.5
+    red, green = pixels[..., 0][drawn], pixels[..., 1][drawn]
+    assert np.all(red >= green) and pixels[48, 48, 0] > 150 and red.max() > red.min() + 60
