@@ -300,14 +300,19 @@ def _write(ctx, scene: Scene, args, grid: Grid, level: float, store: SlabStore, 
     """The file from the store's pieces, into store.partial(suffix): streamed where no whole-mesh step is
     asked for, else through the whole mesh; (vertices, triangles, watertight)."""
     from app.gpu.slab_sampler import AlbedoSampler
+    from app.progress import bar
 
-    parts = Pieces(store, grid)
+    streamed = suffix in STREAMED_SUFFIXES and not args.largest and args.max_triangles is None
+    reads = store.done * (2 if suffix == ".ply" and streamed else 1)     # PLY reads the pieces twice
+    progress = bar(reads, "write", "slab", disable=not sys.stderr.isatty())
+    parts = Pieces(store, grid, lambda: progress.update(1))
     if parts.triangles == 0:
+        progress.close()
         raise UserError("the box holds no surface: nothing to write (try the default box)")
     path = store.partial(suffix)
     albedo = AlbedoSampler(ctx, scene) if colour else None
     try:
-        if suffix in STREAMED_SUFFIXES and not args.largest and args.max_triangles is None:
+        if streamed:
             edges = EdgeCheck()
             if suffix == ".stl":
                 write_stl(path, parts, edges)
@@ -316,6 +321,7 @@ def _write(ctx, scene: Scene, args, grid: Grid, level: float, store: SlabStore, 
                           edges)
             return parts.vertices, parts.triangles, edges.watertight
         mesh = whole_mesh(parts)
+        progress.close()
         if args.largest:
             mesh = largest_part(mesh)
         if args.max_triangles is not None and len(mesh.faces) > args.max_triangles:
@@ -328,5 +334,6 @@ def _write(ctx, scene: Scene, args, grid: Grid, level: float, store: SlabStore, 
         mesh.export(path, file_type=suffix[1:])
         return len(mesh.vertices), len(mesh.faces), mesh.is_watertight
     finally:
+        progress.close()
         if albedo is not None:
             albedo.release()

@@ -46,10 +46,11 @@ def encode_colours(albedo: np.ndarray, suffix: str) -> np.ndarray:
 
 class Pieces:
     """The pieces of a finished checkpoint (`store`, app/output/mesh_slabs.py SlabStore) on `grid`, read
-    back in order: (world vertices float64, triangles int64 into all vertices, number of the first vertex)."""
+    back in order: (world vertices float64, triangles int64 into all vertices, number of the first vertex);
+    progress() after each piece read."""
 
-    def __init__(self, store, grid):
-        self.store, self.grid = store, grid
+    def __init__(self, store, grid, progress=None):
+        self.store, self.grid, self.progress = store, grid, progress
         self.vertices = sum(nv for nv, _ in store.sizes)
         self.triangles = sum(nf for _, nf in store.sizes)
 
@@ -59,6 +60,8 @@ class Pieces:
             v, f = self.store.load(k)
             yield self.grid.piece_world(k, v), f.astype(np.int64), first
             first += len(v)
+            if self.progress:
+                self.progress()
 
 
 def whole_mesh(pieces: Pieces):
