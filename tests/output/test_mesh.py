@@ -1,21 +1,28 @@
 """app/output/mesh.py (`mandelbulb mesh`): the exported surface is closed and consistently oriented, lies on
 the float64 DE's level set, looks from the front camera like the ray-marched image of that level set, works
-for the Mandelbox through the same path, and bad input is one line with nothing written."""
+for the Mandelbox through the same path, bad input is one line with nothing written, and a killed export
+resumes to the same file."""
 
 import contextlib
 import dataclasses
 import io
 import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
 import trimesh
+from helpers import ROOT
 
 from app.cli import main
 from app.gpu.renderer import Renderer
 from app.model.camera import basis
 from app.model.params import load_scene
-from app.output import mesh
+from app.output import mesh, mesh_slabs
 from app.reference import mandelbox
 
 #: the grid of the CI tests: small enough for llvmpipe, fine enough for the front view's silhouette
@@ -42,7 +49,7 @@ def test_the_stitched_pairs_are_marching_cubes_on_the_whole_grid():
     field = (field + 0.1 * np.sin(7 * p[..., 2])).astype("f4")
     level = 0.05
     v, f = mesh.extract(lambda n: field[:, :, n], grid, level)
-    prepared = np.stack([mesh._prepare(field[:, :, n], level, grid.step, n in (0, grid.counts[2] - 1))
+    prepared = np.stack([mesh_slabs.prepare(field[:, :, n], level, grid.step, n in (0, grid.counts[2] - 1))
                          for n in range(grid.counts[2])], axis=2)
     wv, wf, _, _ = marching_cubes(prepared, level, method="lewiner", gradient_direction="descent")
     assert len(v) == len(wv) and len(f) == len(wf)
@@ -236,3 +243,59 @@ def test_bad_input_is_one_line(tmp_path, monkeypatch, extra, needle):
     assert code == 2 and len(lines) == 1 and lines[0].startswith("mandelbulb: error: "), lines
     assert needle in lines[0]
     assert os.listdir(tmp_path) == []
+
+
+# -- kills and checkpoints --------------------------------------------------------------------------
+#: 191 slab pairs, coloured and streamed: about 2 s on llvmpipe, time to stop it part-way
+SLOW = ["mesh", "--resolution", "192"]
+
+
+def pieces_in_checkpoint(folder: Path) -> int:
+    return sum(1 for c in folder.glob(".*.mesh") for _ in c.glob("*-f.npy"))
+
+
+def test_a_killed_export_resumes_to_the_same_bytes_and_leaves_nothing(tmp_path):
+    """kill -9 once part of the slabs are checkpointed: the next run says it resumes, samples only the slabs
+    after the last finished one, and its file is byte for byte an uninterrupted run's; then nothing but the
+    file is left (no checkpoint, no partial file)."""
+    out = tmp_path / "run" / "bulb.ply"
+    out.parent.mkdir()
+    proc = subprocess.Popen([sys.executable, "-m", "app", *SLOW, "--out", str(out)], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env={**os.environ, "PYTHONPATH": str(ROOT)})
+    deadline = time.monotonic() + 120
+    while pieces_in_checkpoint(out.parent) < 60 and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.005)
+    proc.kill()
+    proc.communicate(timeout=60)
+    assert proc.returncode == -signal.SIGKILL
+    kept = pieces_in_checkpoint(out.parent)
+    assert 60 <= kept < 191 and not out.exists()
+    code, text, err = run([*SLOW, "--out", str(out)])
+    assert code == 0 and f": {kept} of 191 slabs are done" in err[0]
+    assert f"{kept} of 191 slabs from the checkpoint" in text
+    assert sorted(p.name for p in out.parent.iterdir()) == [out.name]
+    reference = tmp_path / "bulb.ply"
+    assert run([*SLOW, "--out", str(reference)])[0] == 0
+    assert out.read_bytes() == reference.read_bytes()
+
+
+def test_the_docs_view_draws_the_mesh_lit_and_in_its_colours(tmp_path, ctx):
+    """A red sphere's PLY through `python -m app.output.mesh_view`: the corners are the background, the
+    disc in the middle is red and lit from the viewer's side (brighter than its darkest part, never black
+    in the middle), about the sphere's share of the picture."""
+    from app.output import mesh_view
+    from app.output.images import read_image
+
+    sphere = trimesh.creation.icosphere(subdivisions=4, radius=1.0)
+    sphere.visual.vertex_colors = np.tile([200, 30, 20, 255], (len(sphere.vertices), 1)).astype(np.uint8)
+    sphere.export(tmp_path / "sphere.ply")
+    assert mesh_view.main([str(tmp_path / "sphere.ply"), str(tmp_path / "sphere.png"), "--size", "96"]) == 0
+    pixels, _ = read_image(tmp_path / "sphere.png")
+    pixels = 255 * np.asarray(pixels, np.float64)                 # read_image gives 0..1
+    background = np.round(255 * mesh_view._linear_to_srgb(np.asarray(mesh_view.BACKGROUND)))
+    assert np.allclose(pixels[0, 0, :3], background, atol=1) and np.allclose(pixels[-1, -1, :3], background, atol=1)
+    drawn = np.abs(pixels[..., :3] - background).max(axis=-1) > 3
+    assert 0.1 < drawn.mean() < 0.5
+    red, green = pixels[..., 0][drawn], pixels[..., 1][drawn]
+    assert np.all(red >= green) and pixels[48, 48, 0] > 150 and red.max() > red.min() + 60
