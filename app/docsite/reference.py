@@ -216,6 +216,7 @@ DEPENDENCY_LICENCES: dict[str, tuple[str, tuple[str, ...]]] = {
     "glfw": ("MIT (pyGLFW; the GLFW library it bundles: zlib)", ("MIT",)),
     "numpy": ("BSD-3-Clause", ("BSD-3-Clause",)),
     "openimageio": ("Apache-2.0", ("Apache-2.0", "Apache Software License")),
+    "isal": ("PSF-2.0 (python-isal; the ISA-L library it bundles: BSD-3-Clause)", ("PSF-2.0",)),
     "tqdm": ("MPL-2.0 AND MIT", ("MPL-2.0",)),
     "imgui-bundle": ("MIT", ("MIT",)),
     "av": ("BSD-3-Clause (PyAV); its wheels bundle FFmpeg (LGPL-3.0-or-later) linked with libx264 and libx265 "

@@ -1,9 +1,9 @@
 """A flight's frame files, written by a pool of processes while the next frames render.
 
 Encoding a PNG costs far more than rendering its frame (a 1920 x 1080 frame: milliseconds of CPU
-against under a millisecond of an H100), and OpenImageIO holds the GIL while it writes a PNG, so
-threads of one process write one frame at a time. Frames are therefore written by WORKERS processes
-(one per CPU), overlapping each other and the rendering; at most `2 x workers` frames wait in memory.
+against under a millisecond of an H100), and the Python process that renders has one GIL. Frames are
+therefore written by WORKERS processes (one per CPU), each encoding one frame at a time, overlapping
+each other and the rendering; at most `2 x workers` frames wait in memory.
 
 The processes come from a fork server (multiprocessing's 'forkserver': a fresh interpreter that
 imports this module once and forks a worker from itself, never from the process that holds the GL
@@ -15,8 +15,8 @@ SIGINT: on Ctrl-C the run's process stops submitting and waits for the writes un
 
 What a frame file holds:
     PNG   8-bit RGB, the pixels app/output/images.py makes of the frame (from the read-back's packed
-          bytes, app/gpu/readback.py, or from a Frame), compressed as app/output/images.py compresses
-          every PNG (PNG_ATTRIBUTES: zlib level 1, the Sub row filter): the file `render` writes
+          bytes, app/gpu/readback.py, or from a Frame), written as every PNG of the package is
+          (app/output/png.py: the Sub filter, ISA-L's deflate): the file `render` writes
     EXR   R, G, B, A, Z, steps as app/output/images.py writes them; OpenEXR compresses the file's
           chunks on its own thread pool (OpenImageIO's `exr_threads`)
 
@@ -41,9 +41,8 @@ from multiprocessing import shared_memory
 from pathlib import Path
 
 import numpy as np
-import OpenImageIO as oiio
 
-from app.output.images import ImageError, frame_to_imagebuf, image_format, image_spec, write_imagebuf
+from app.output.images import ImageError, file_pixels, frame_to_imagebuf, image_format, write_imagebuf, write_png
 
 #: writer processes: one per CPU this process may use (at least 2)
 WORKERS = max(2, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 2)
@@ -51,24 +50,19 @@ WORKERS = max(2, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity"
 TEMP_GLOB = ".frame-*"
 
 
-def frame_imagebuf(image, fmt: str) -> oiio.ImageBuf:
-    """The ImageBuf of a frame: `image` is a Frame, or for PNG its (H, W, 3) uint8 pixels."""
-    if not isinstance(image, np.ndarray):
-        return frame_to_imagebuf(image, fmt)
-    if fmt != "png" or image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] != 3:
-        raise ValueError(f"pixels of shape {image.shape} and type {image.dtype} are no 8-bit RGB frame for {fmt}")
-    h, w, _ = image.shape
-    buf = oiio.ImageBuf(image_spec(w, h, "png"))       # the PNG attributes a Frame's file gets
-    buf.set_pixels(oiio.ROI(0, w, 0, h), np.ascontiguousarray(image))
-    return buf
-
-
 def write_frame_file(image, path, attributes: dict | None = None) -> Path:
-    """A frame file at `path` (.png or .exr), written atomically; `image` as frame_imagebuf takes it.
-    Raises ImageError with a one-line reason."""
+    """A frame file at `path` (.png or .exr), written atomically; `image` is a Frame, or for PNG its
+    (H, W, 3) uint8 pixels. Raises ImageError with a one-line reason."""
     path = Path(path)
     fmt = image_format(path)
-    return write_imagebuf(frame_imagebuf(image, fmt), path, attributes, temp_prefix=f".{path.stem}.")
+    prefix = f".{path.stem}."
+    if isinstance(image, np.ndarray):
+        if fmt != "png":
+            raise ValueError(f"8-bit pixels make a PNG frame, not {fmt}")
+        return write_png(image, path, attributes, temp_prefix=prefix)
+    if fmt == "png":
+        return write_png(file_pixels(image, fmt), path, attributes, temp_prefix=prefix)
+    return write_imagebuf(frame_to_imagebuf(image, fmt), path, attributes, temp_prefix=prefix)
 
 
 def remove_temporaries(folder: Path) -> int:
@@ -130,7 +124,7 @@ def _write_shared(block: str, shape: tuple, path, attributes: dict | None) -> Pa
 
 def _pool(workers: int) -> ProcessPoolExecutor:
     ctx = multiprocessing.get_context("forkserver")
-    ctx.set_forkserver_preload([__name__])       # OpenImageIO and numpy imported once, in the fork server
+    ctx.set_forkserver_preload([__name__])       # numpy, ISA-L, OpenImageIO imported once, in the fork server
     return ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_start_worker,
                                initargs=(os.getpid(),))
 

@@ -1,4 +1,5 @@
-"""Image output through OpenImageIO: PNG (8-bit RGB) and EXR (R, G, B, A, Z, steps), atomic writes.
+"""Image output: PNG (8-bit RGB, app/output/png.py) and EXR (R, G, B, A, Z, steps, through OpenImageIO),
+atomic writes.
 
 A file is written under a temporary name in the destination folder and renamed over the target
 only once complete, so an interrupted write never leaves a half-written image. `check_output` tells
@@ -16,12 +17,9 @@ import OpenImageIO as oiio
 from app.model.params import short_repr
 from app.gpu.renderer import Frame
 from app.output.atomic import AtomicFile, atomic_path, folder_of
+from app.output.png import write_png_file
 
 FORMATS = {".png": "png", ".exr": "exr"}
-#: PNG's zlib level and row filter: level 1 with the Sub filter only, a fast setting (OpenImageIO's
-#: default is level 6 trying every filter on every row, several times slower for a few percent fewer
-#: bytes); a caller's attributes override it
-PNG_ATTRIBUTES = {"png:compressionLevel": 1, "png:filter": 0x10}     # 0x10: PNG_FILTER_SUB
 #: the EXR's compression: lossless zip of 16 scanlines (or one tile) per chunk; OpenEXR compresses the
 #: chunks of one write on OpenImageIO's "exr_threads" (every core by default). An empty DateTime keeps
 #: OpenImageIO from writing the current time: the same image is the same bytes (a resumed poster too)
@@ -34,10 +32,9 @@ class ImageError(RuntimeError):
 
 
 def image_spec(width: int, height: int, fmt: str) -> oiio.ImageSpec:
-    """The file's layout: PNG 8-bit RGB, EXR six float channels; with the format's attributes."""
+    """The file's layout: PNG 8-bit RGB, EXR six float channels with the EXR's attributes."""
     if fmt == "png":
-        spec = oiio.ImageSpec(width, height, 3, oiio.UINT8)
-        attributes = PNG_ATTRIBUTES
+        return oiio.ImageSpec(width, height, 3, oiio.UINT8)
     else:
         spec = oiio.ImageSpec(width, height, len(EXR_CHANNELS), oiio.FLOAT)
         spec.channelnames = EXR_CHANNELS
@@ -118,11 +115,29 @@ def write_frame(frame: Frame, path, extra_attributes: dict | None = None) -> Pat
     """Write atomically; returns the path. Raises ImageError with a one-line reason. Whether the file
     can be written at all is check_output's question, asked by the callers before they render."""
     path = Path(path)
-    return write_imagebuf(frame_to_imagebuf(frame, image_format(path)), path, extra_attributes)
+    fmt = image_format(path)
+    if fmt == "png":
+        return write_png(file_pixels(frame, fmt), path, extra_attributes)
+    return write_imagebuf(frame_to_imagebuf(frame, fmt), path, extra_attributes)
+
+
+def write_png(pixels: np.ndarray, path, attributes: dict | None = None, temp_prefix: str | None = None) -> Path:
+    """(H, W, 3) uint8 `pixels` with text `attributes` into the PNG `path` (app/output/png.py), under a
+    hidden temporary name (atomic_path's, or `temp_prefix`) renamed into place once complete: every
+    PNG the package writes of a whole image. Raises ImageError with a one-line reason."""
+    path = Path(path)
+    if pixels.dtype != np.uint8 or pixels.ndim != 3 or pixels.shape[2] != 3:
+        raise ValueError(f"pixels of shape {pixels.shape} and type {pixels.dtype} are no 8-bit RGB image")
+    try:
+        with atomic_path(path, **({"prefix": temp_prefix} if temp_prefix else {})) as tmp:
+            write_png_file(pixels, tmp, attributes)
+    except OSError as e:
+        raise ImageError(f"cannot write {short_repr(str(path))}: {e.strerror or e}") from None
+    return path
 
 
 def write_imagebuf(buf: oiio.ImageBuf, path, attributes: dict | None = None, temp_prefix: str | None = None) -> Path:
-    """`buf` with `attributes` into the image file `path`, under a hidden temporary name (atomic_path's,
+    """`buf` with `attributes` into the image file `path` through OpenImageIO (the EXRs), under a hidden temporary name (atomic_path's,
     or `temp_prefix`) renamed into place once complete. Raises ImageError with a one-line reason."""
     path = Path(path)
     fmt = image_format(path)

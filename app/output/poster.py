@@ -13,17 +13,17 @@ finished poster moves its file
 into place and removes the folder: nothing is left behind. The checkpoint takes the raw size of the
 finished tiles on disk (3 bytes a pixel for PNG, 24 for EXR), in the output's folder.
 
-The file is written through OpenImageIO's ImageOutput in the order of the tile grid, as the tiles
-arrive (`PosterWriter.add`, any order: a tile that arrives early waits in the checkpoint, not in
-memory): PNG (a scanline format) a row of tiles at a time with write_scanlines, once the row is
-complete; EXR as a tiled EXR (random-Y line order, so OpenEXR keeps nothing back) with write_tiles,
+The file is written in the order of the tile grid, as the tiles arrive (`PosterWriter.add`, any
+order: a tile that arrives early waits in the checkpoint, not in memory): PNG (a scanline format) a
+row of tiles at a time by app/output/png.py's PngWriter, once the row is complete; EXR through
+OpenImageIO's ImageOutput as a tiled EXR (random-Y line order, so OpenEXR keeps nothing back) with write_tiles,
 one poster tile at a time, in file tiles of at most 128 x 128 pixels that divide the poster tile, so
 that OpenEXR compresses the file tiles of one write in parallel on its "exr_threads". The memory of
 the writer is one row of tiles for PNG and one tile for EXR, whatever the size of the poster.
 Written in grid order, a resumed poster's file is byte for byte the file of an uninterrupted run.
 
-PNG's compression is app/output/images.py's PNG_ATTRIBUTES (a fast level), the same as a frame's, so
-that a poster's PNG is the untiled render's byte for byte.
+A PNG is compressed as every PNG of the package (app/output/png.py, whose bytes do not depend on how
+the rows are handed over), so that a poster's PNG is the untiled render's byte for byte.
 
 OpenImageIO's TIFF writer is not a third format here: it reports a failed Exif directory unless told
 to write none, and keeps no custom attribute (the scene); PNG by rows and EXR by tiles already hold
@@ -48,6 +48,7 @@ from app.model.params import Scene
 from app.output.atomic import folder_of
 from app.output.black_view import ViewCheck
 from app.output.images import ImageError, image_format, image_spec
+from app.output.png import PngWriter
 from app.output.poster_checkpoint import TileStore, poster_settings, remove_path  # noqa: F401 (importable here)
 from app.output.tasks import tile_grid, tile_pixels  # noqa: F401 (importable here)
 
@@ -75,8 +76,8 @@ def exr_tile(tile: tuple[int, int]) -> tuple[int, int]:
 
 @contextlib.contextmanager
 def _quiet_stderr():
-    """fd 2 to /dev/null for the block: libpng prints "No IDATs written into file" on stderr itself
-    when an unfinished PNG is closed, which only an abandoned poster does."""
+    """fd 2 to /dev/null for the block: OpenImageIO's writers' own libraries may print on stderr
+    when an unfinished file is closed, which only an abandoned poster does."""
     sys.stderr.flush()
     saved, null = os.dup(2), os.open(os.devnull, os.O_WRONLY)
     try:
@@ -106,13 +107,15 @@ class PosterWriter:
         if self.fmt == "exr":
             self.spec.tile_width, self.spec.tile_height = exr_tile(tile)
             self.spec.attribute("openexr:lineOrder", "randomY")
-        for k, v in (attributes or {}).items():
+        self.attributes = dict(attributes or {})
+        for k, v in self.attributes.items():
             self.spec.attribute(k, v)
         self.store = store if store is not None else TileStore.open(self.path, poster_settings(scene, tile, self.fmt))
         self.rects = tile_grid(self.width, self.height, tile)
         self.columns = len(range(0, self.width, tile[0]))
         self.written = 0          # tiles of self.rects (in grid order) in the file so far
-        self.out = None           # opened at the first write
+        self.out = None           # opened at the first write: a PngWriter or OpenImageIO's ImageOutput
+        self._file = None         # the PNG's open file
         try:
             self._write_ready({})
         except BaseException:
@@ -146,7 +149,12 @@ class PosterWriter:
                 row = np.empty((y1 - y0, self.width, self.spec.nchannels), np.uint8)
                 for r in group:
                     row[:, r[0]:r[2]] = fresh[r] if r in fresh else self.store.load(r)
-                ok = self.out.write_scanlines(y0, y1, 0, row)
+                try:
+                    self.out.write_rows(row)
+                except OSError as e:
+                    self.abort(keep_tiles=True)
+                    raise ImageError(f"cannot write {str(self.path)!r}: {e.strerror or e}") from None
+                ok = True
             else:
                 x0, y0, x1, y1 = r = group[0]
                 ok = self.out.write_tiles(x0, x1, y0, y1, 0, 1,
@@ -157,6 +165,14 @@ class PosterWriter:
 
     def _open(self) -> None:
         tmp = str(self.store.partial)
+        if self.fmt == "png":
+            try:
+                self._file = open(tmp, "wb")
+                self.out = PngWriter(self._file, self.width, self.height, self.attributes)
+            except OSError as e:
+                self.abort(keep_tiles=True)
+                raise ImageError(f"cannot write {str(self.path)!r}: {e.strerror or e}") from None
+            return
         self.out = oiio.ImageOutput.create(tmp)
         if self.out is None or not self.out.open(tmp, self.spec):
             self._fail()
@@ -174,8 +190,15 @@ class PosterWriter:
             raise ImageError(f"cannot write {str(self.path)!r}: {missing} tiles are missing")
         if self.out is None:
             self._open()
-        ok = self.out.close()
-        if not ok:
+        if self.fmt == "png":
+            try:
+                self.out.close()
+                self._file.close()
+            except OSError as e:
+                self.abort(keep_tiles=True)
+                raise ImageError(f"cannot write {str(self.path)!r}: {e.strerror or e}") from None
+            self._file = None
+        elif not self.out.close():
             self._fail()
         self.out = None
         try:
@@ -190,10 +213,13 @@ class PosterWriter:
     def abort(self, keep_tiles: bool = False) -> None:
         """Stop: the unfinished file is closed and removed, the checkpoint kept for the next run
         (`keep_tiles`, where it holds any) or removed."""
-        if self.out is not None:
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+        elif self.out is not None:
             with _quiet_stderr(), contextlib.suppress(Exception):
                 self.out.close()
-            self.out = None
+        self.out = None
         remove_path(self.store.partial)
         if keep_tiles and self.store.done:
             self.store.release()

@@ -43,8 +43,8 @@ def test_every_frame_is_written_and_reported_in_order(tmp_path):
 
 
 def test_a_cancelled_close_leaves_only_complete_frames(tmp_path):
-    """Large frames (slow to compress), closed with cancel at once: the frames that were written are
-    complete, queued ones may be dropped, no temporary file and no shared memory block is left."""
+    """Large frames, closed with cancel at once: the frames that were written are complete (those reported
+    among them), queued ones may be dropped, no temporary file and no shared memory block is left."""
     done = []
     w = FrameWriter(done.append, workers=2)
     images = [np.random.default_rng(i).integers(0, 256, (1200, 1600, 3), np.uint8) for i in range(4)]
@@ -53,7 +53,7 @@ def test_a_cancelled_close_leaves_only_complete_frames(tmp_path):
     blocks = [shm.name for shm in w._blocks]
     w.close(cancel=True)
     written = sorted(p.name for p in tmp_path.glob("f*.png"))
-    assert len(blocks) == 4 and len(written) <= 4 and done == []
+    assert len(blocks) == 4 and len(written) <= 4 and set(done) <= {int(name[1]) for name in written}
     for name in written:
         assert np.array_equal(oiio.ImageBuf(str(tmp_path / name)).get_pixels(oiio.UINT8), images[int(name[1])])
     assert not list(tmp_path.glob(".*"))
