@@ -10,7 +10,11 @@ imports this module once and forks a worker from itself, never from the process 
 context), started on a thread as the writer is made, so that their start overlaps the GL context and
 the shader compiles. An 8-bit frame travels through a block of shared memory (one per frame in
 flight, reused), not through a pipe: the read-back fills the block itself (buffer()), or the frame
-is copied in; a Frame (EXR, or PNG from floats) is pickled. The workers ignore
+is copied in; a Frame (EXR, or PNG from floats) is pickled. A new block is made only while the shared
+memory's file system (/dev/shm, a few tens of MB in some containers) has room for every block of the
+writer written in full and SHM_RESERVE more: writing past a full tmpfs would kill the process
+(SIGBUS). Frames that find no block go to the workers pickled, through the pipe (slower: a copy each
+way), and the run says so once on stderr. The workers ignore
 SIGINT: on Ctrl-C the run's process stops submitting and waits for the writes under way.
 
 What a frame file holds:
@@ -32,6 +36,7 @@ import multiprocessing
 import os
 import select
 import signal
+import sys
 import threading
 import time
 from collections import deque
@@ -48,6 +53,19 @@ from app.output.images import ImageError, file_pixels, frame_to_imagebuf, image_
 WORKERS = max(2, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 2)
 #: a frame's hidden temporary files (its stem, a dot, random letters, its suffix)
 TEMP_GLOB = ".frame-*"
+#: where multiprocessing's shared memory lives (POSIX shm_open on Linux)
+SHM_FOLDER = "/dev/shm"
+#: bytes of SHM_FOLDER left free for everything else once the writer's blocks are all written
+SHM_RESERVE = 16 << 20
+
+
+def shm_free() -> int | None:
+    """Bytes free in SHM_FOLDER, or None where there is no such file system to ask (no limit known)."""
+    try:
+        st = os.statvfs(SHM_FOLDER)
+    except OSError:
+        return None
+    return st.f_bavail * st.f_frsize
 
 
 def write_frame_file(image, path, attributes: dict | None = None) -> Path:
@@ -141,6 +159,7 @@ class FrameWriter:
         self._pending: deque[tuple[int, Future, shared_memory.SharedMemory | None]] = deque()
         self._free: list[shared_memory.SharedMemory] = []
         self._blocks: list[shared_memory.SharedMemory] = []
+        self._warned = False          # the note that shared memory ran short is said once
         self._lent: dict[int, tuple[np.ndarray, shared_memory.SharedMemory]] = {}   # buffer()s not yet submitted
         self._pool: ProcessPoolExecutor | None = None
         self._start_error: BaseException | None = None
@@ -162,18 +181,33 @@ class FrameWriter:
             raise ImageError(f"cannot start the frame writer processes: {self._start_error}")
         return self._pool
 
-    def _block(self, nbytes: int) -> shared_memory.SharedMemory:
+    def _block(self, nbytes: int) -> shared_memory.SharedMemory | None:
+        """A free block of at least `nbytes`, or a new one where the shared memory has room for it and
+        for every block the writer holds, each counted in full (a block takes room only as it is
+        written), else None."""
         for k, shm in enumerate(self._free):
             if shm.size >= nbytes:
                 return self._free.pop(k)
+        free = shm_free()
+        needed = sum(b.size for b in self._blocks) + nbytes + SHM_RESERVE
+        if free is not None and free < needed:
+            if not self._warned:
+                self._warned = True
+                print(f"mandelbulb: note: {SHM_FOLDER} has {free / 2 ** 20:.0f} MiB free, too little for "
+                      f"another frame in shared memory ({len(self._blocks)} held, {needed / 2 ** 20:.0f} MiB "
+                      f"needed): frames go to the writer processes through pipes (slower)",
+                      file=sys.stderr, flush=True)
+            return None
         shm = shared_memory.SharedMemory(create=True, size=nbytes)
         self._blocks.append(shm)
         return shm
 
     def buffer(self, shape: tuple[int, int, int]) -> np.ndarray:
-        """An (H, W, 3) uint8 array in a shared memory block, for the read-back to fill: submitted, it
-        reaches the worker without a copy."""
+        """An (H, W, 3) uint8 array for the read-back to fill, in a shared memory block where one is
+        free or can be made: submitted, it reaches the worker without a copy (else pickled)."""
         shm = self._block(int(np.prod(shape)))
+        if shm is None:
+            return np.empty(shape, np.uint8)
         pixels = np.ndarray(shape, np.uint8, buffer=shm.buf)
         self._lent[id(pixels)] = (pixels, shm)
         return pixels
@@ -184,8 +218,8 @@ class FrameWriter:
         if lent is not None and lent[0] is image:
             shm = lent[1]
             future = pool.submit(_write_shared, shm.name, image.shape, path, attributes)
-        elif isinstance(image, np.ndarray) and image.dtype == np.uint8 and image.ndim == 3:
-            shm = self._block(image.nbytes)
+        elif isinstance(image, np.ndarray) and image.dtype == np.uint8 and image.ndim == 3 and \
+                (shm := self._block(image.nbytes)) is not None:
             np.ndarray(image.shape, np.uint8, buffer=shm.buf)[...] = image
             future = pool.submit(_write_shared, shm.name, image.shape, path, attributes)
         else:

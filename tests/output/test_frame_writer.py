@@ -183,3 +183,41 @@ def test_a_configuration_timed_at_a_low_clock_is_warmed_longer_and_timed_again(m
     monkeypatch.setattr(frame_timing, "sm_clocks", lambda: None)      # no nvidia-smi: one timing
     warmups.clear()
     assert frame_timing.time_frames(None, None, None, 10, 3)["clock_attempts"] == 1 and len(warmups) == 1
+
+
+def test_too_little_shared_memory_sends_frames_through_the_pipe(tmp_path, monkeypatch, capsys):
+    """/dev/shm with room for one frame's block (and the reserve): two read-back buffers lent at once get
+    that block and a plain array, a frame copied in while the block is lent goes pickled; every frame
+    lands complete, and the run is told once why it is slower."""
+    from app.output import frame_writer
+
+    shape = (120, 160, 3)
+    monkeypatch.setattr(frame_writer, "shm_free", lambda: int(np.prod(shape)) + frame_writer.SHM_RESERVE)
+    w = FrameWriter(lambda index: None, workers=2)
+    images = [np.random.default_rng(i).integers(0, 256, shape, np.uint8) for i in range(3)]
+    lent = [w.buffer(shape), w.buffer(shape)]
+    assert len(w._blocks) == 1 and len(w._lent) == 1        # the second is no shared memory
+    for pixels, image in zip(lent, images):
+        pixels[...] = image
+    w.submit(images[2], tmp_path / "f2.png", {}, 2)          # the block is lent: pickled
+    for i, pixels in enumerate(lent):
+        w.submit(pixels, tmp_path / f"f{i}.png", {}, i)
+    w.close()
+    for i, image in enumerate(images):
+        assert np.array_equal(oiio.ImageBuf(str(tmp_path / f"f{i}.png")).get_pixels(oiio.UINT8), image)
+    err = capsys.readouterr().err
+    assert err.count("through pipes") == 1 and "/dev/shm has" in err
+
+
+def test_no_room_at_all_makes_no_block(tmp_path, monkeypatch):
+    from app.output import frame_writer
+
+    monkeypatch.setattr(frame_writer, "shm_free", lambda: 0)
+    w = FrameWriter(lambda index: None, workers=2)
+    image = np.full((8, 8, 3), 7, np.uint8)
+    w.submit(w.buffer(image.shape) * 0 + image, tmp_path / "a.png", {}, 0)
+    w.submit(image, tmp_path / "b.png", {}, 1)
+    assert w._blocks == []
+    w.close()
+    for name in ("a.png", "b.png"):
+        assert np.array_equal(oiio.ImageBuf(str(tmp_path / name)).get_pixels(oiio.UINT8), image)
