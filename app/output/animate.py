@@ -71,6 +71,13 @@ def flight_from_args(args):
     return Flight(path, args.fps, timing="keyframes" if args.keyframe_timing else None, speed=args.speed)
 
 
+def scenes_from_args(args):
+    """(the Flight, its frames' scenes with the command's look and shading flags)."""
+    flight = flight_from_args(args)
+    return flight, [dataclasses.replace(s, look=look_from_args(args, s.look), **shading.overrides(args))
+                    for s in flight.scenes()]
+
+
 def digest(scenes: list[Scene]) -> str:
     h = hashlib.sha256()
     for s in scenes:
@@ -217,9 +224,7 @@ def run(args) -> int:
         require_ray()   # before anything is rendered or written
     if args.speed is not None and not args.speed > 0:
         raise UserError(f"--speed must be positive, got {args.speed:g}")
-    flight = flight_from_args(args)
-    scenes = [dataclasses.replace(s, look=look_from_args(args, s.look), **shading.overrides(args))
-              for s in flight.scenes()]
+    flight, scenes = scenes_from_args(args)
     precisions = [choose_precision(s, args.precision) for s in scenes]     # --precision, frame by frame
     deep = [k for k, p in enumerate(precisions) if p == "double"]
     if args.ray is not None and deep:

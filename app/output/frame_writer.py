@@ -175,6 +175,10 @@ class FrameWriter:
         except BaseException as e:   # raised where the first frame is submitted
             self._start_error = e
 
+    def wait_started(self) -> None:
+        """Return once the worker processes have started (raises ImageError where they cannot)."""
+        self._ready_pool()
+
     def _ready_pool(self) -> ProcessPoolExecutor:
         self._starting.join()
         if self._pool is None:

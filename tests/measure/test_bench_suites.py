@@ -209,15 +209,22 @@ def test_the_render_measurement_times_a_child_and_stops_it_at_the_cap(tmp_path):
     assert row["stopped"] and row["rc"] != 0 and row["seconds"] < 0.5 + 10.0
 
 
-def test_animate_measurement_writes_frames_and_a_video(gl_context):
-    from app.measure.bench.outputs import FLIGHT_PATH, flight_duration, measure_animate
+def test_animate_measurement_times_the_stages_and_two_flights(gl_context):
+    """The stages each on their own (times and rates that are there and positive, a PNG's size), then
+    the short and the long flight to PNG frames and to a video, every frame of each written."""
+    from app.measure.bench.outputs import FLIGHT_PATH, LONG_FLIGHT, flight_duration, measure_animate
     from app.output.path import Flight, load_path
     m = Measurement("animate", "a flight", kind="animate", size=(32, 18), frames=3)
     out = {}
     measure_animate(gl_context, m, out)
-    frames = Flight(load_path(FLIGHT_PATH), 3 / flight_duration()).frame_count
-    assert [(r["output"], r["rc"], r["frames"]) for r in out["rows"]] == [("png", 0, frames), ("video", 0, frames)]
+    short, long = (Flight(load_path(FLIGHT_PATH), k * 3 / flight_duration()).frame_count for k in (1, LONG_FLIGHT))
+    assert [(r["flight"], r["output"], r["rc"], r["frames"]) for r in out["rows"]] == [
+        ("short", "png", 0, short), ("short", "video", 0, short), ("long", "png", 0, long), ("long", "video", 0, long)]
     assert all(r["fps"] == pytest.approx(r["frames"] / r["seconds"]) for r in out["rows"])
+    stages = out["stages"]
+    for key in ("render_ms", "readback_ms", "png_encode_ms", "pool_fps", "video_encode_fps"):
+        assert stages[key] > 0, key
+    assert 32 * 18 * 3 // 20 < stages["png_bytes"] < 32 * 18 * 3 + 2000
 
 
 @pytest.mark.parametrize("argv, message", [
@@ -281,3 +288,24 @@ def test_a_failing_measurement_is_recorded_and_the_suite_goes_on(tmp_path, monke
     first, second = manifest["measurements"]
     assert first["status"] == "failed: RuntimeError: the probe broke" and "Traceback" in first["traceback"]
     assert second["status"] == "complete" and manifest["complete"] is False
+
+
+def test_the_flight_suite_smoke_run(tmp_path, capsys):
+    """`bench --suite flight --width 320 --height 180 --frames 12` on llvmpipe: the viewer's flight and
+    animate's measurement complete; animate's stages each timed, its short and long flights written in
+    full to PNG frames and to a video, and the targets table reads the short flight's rows."""
+    out = tmp_path / "run"
+    assert main(["bench", "--suite", "flight", "--width", "320", "--height", "180", "--frames", "12",
+                 "--out", str(out)]) == 0
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert [r["status"] for r in manifest["measurements"]] == ["complete", "complete"]
+    data = json.loads((out / "animate.json").read_text())
+    assert data["complete"] and (data["width"], data["height"]) == (320, 180)
+    assert all(data["stages"][k] > 0 for k in ("render_ms", "readback_ms", "png_encode_ms", "pool_fps",
+                                                  "video_encode_fps"))
+    assert [(r["flight"], r["output"], r["rc"], r["frames"]) for r in data["rows"]] == [
+        ("short", "png", 0, 13), ("short", "video", 0, 13), ("long", "png", 0, 49), ("long", "video", 0, 49)]
+    short_png = data["rows"][0]["fps"]
+    targets = (out / "targets.md").read_text()
+    assert f"| {short_png:.1f} fps |" in targets
+    assert "| short | png | 13 |" in (out / "animate.md").read_text()

@@ -117,8 +117,9 @@ FLIGHT = Measurement(
     "flight", "the viewer's reduced-resolution flight, headless, at 1920 x 1080: frame times, scales and the "
     "refinement, front and cave", kind="flight", scenes=("front", "cave"), size=(1920, 1080), frames=300, cap_s=30)
 ANIMATE = Measurement(
-    "animate", "`mandelbulb animate bench/flight.json` at 1920 x 1080, 180 frames, to PNG frames and to an mp4: "
-    "frames per second of the whole command", kind="animate", size=(1920, 1080), frames=180, cap_s=60)
+    "animate", "`mandelbulb animate bench/flight.json` at 1920 x 1080: render, read-back, PNG encode (one core, "
+    "the writer pool) and video encode each on its own, then the whole command's frames per second for 180 and "
+    "720 frames, to PNG frames and to an mp4", kind="animate", size=(1920, 1080), frames=180, cap_s=90)
 POSTER = Measurement(
     "poster", "`mandelbulb render` of a 16384 x 16384 poster of front with 16 samples, default look: its time "
     "and peak memory", kind="render", scenes=("front",), size=(16384, 16384), samples=16, cap_s=90)

@@ -160,9 +160,9 @@ TARGETS = (
            "defaults (default look, shadows on): FLIP in every scene", ISSUE_26,
            (("scene", SCENES), ("method", "accel3"), ("look", DEFAULT_LOOK))),
     Target("flight", "animate", "fps", 240.0, ">=", "`animate` of the flight at 1920 x 1080 to PNG frames: 240 fps",
-           ISSUE_25, (("output", "png"),)),
+           ISSUE_25, (("flight", "short"), ("output", "png"))),
     Target("flight", "animate", "fps", 120.0, ">=", "`animate` of the flight at 1920 x 1080 to mp4, render, "
-           "read-back and encode: 120 fps", ISSUE_25, (("output", "video"),)),
+           "read-back and encode: 120 fps", ISSUE_25, (("flight", "short"), ("output", "video"))),
     Target("poster", "poster", "seconds", 60.0, "<=", "a 16384 x 16384 poster with 16 samples: 60 s", ISSUE_25,
            (("scene", "front"),)),
     Target("poster", "poster", "rss_gib", 2.0, "<=", "a 16384 x 16384 poster with 16 samples: 2 GiB resident "
