@@ -10,16 +10,21 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import OpenImageIO as oiio
 
 from app.model.params import short_repr
-from app.gpu.renderer import Frame
+from app.gpu.frame import Frame
 from app.output.atomic import AtomicFile, atomic_path, folder_of
 from app.output.png import write_png_file
 
+if TYPE_CHECKING:
+    import OpenImageIO as oiio
+
 FORMATS = {".png": "png", ".exr": "exr"}
+#: OpenImageIO (EXRs, reading, ImageBufs) is imported where it is first used: a PNG frame's writer
+#: process and `animate`'s start need none of it
 #: the EXR's compression: lossless zip of 16 scanlines (or one tile) per chunk; OpenEXR compresses the
 #: chunks of one write on OpenImageIO's "exr_threads" (every core by default). An empty DateTime keeps
 #: OpenImageIO from writing the current time: the same image is the same bytes (a resumed poster too)
@@ -33,15 +38,15 @@ class ImageError(RuntimeError):
 
 def image_spec(width: int, height: int, fmt: str) -> oiio.ImageSpec:
     """The file's layout: PNG 8-bit RGB, EXR six float channels with the EXR's attributes."""
+    import OpenImageIO as oiio
+
     if fmt == "png":
         return oiio.ImageSpec(width, height, 3, oiio.UINT8)
-    else:
-        spec = oiio.ImageSpec(width, height, len(EXR_CHANNELS), oiio.FLOAT)
-        spec.channelnames = EXR_CHANNELS
-        spec.alpha_channel = 3
-        spec.z_channel = 4
-        attributes = EXR_ATTRIBUTES
-    for k, v in attributes.items():
+    spec = oiio.ImageSpec(width, height, len(EXR_CHANNELS), oiio.FLOAT)
+    spec.channelnames = EXR_CHANNELS
+    spec.alpha_channel = 3
+    spec.z_channel = 4
+    for k, v in EXR_ATTRIBUTES.items():
         spec.attribute(k, v)
     return spec
 
@@ -56,6 +61,8 @@ def file_pixels(frame: Frame, fmt: str) -> np.ndarray:
 
 
 def frame_to_imagebuf(frame: Frame, fmt: str) -> oiio.ImageBuf:
+    import OpenImageIO as oiio
+
     h, w = frame.depth.shape
     buf = oiio.ImageBuf(image_spec(w, h, fmt))
     buf.set_pixels(oiio.ROI(0, w, 0, h), file_pixels(frame, fmt))
@@ -136,9 +143,11 @@ def write_png(pixels: np.ndarray, path, attributes: dict | None = None, temp_pre
     return path
 
 
-def write_imagebuf(buf: oiio.ImageBuf, path, attributes: dict | None = None, temp_prefix: str | None = None) -> Path:
+def write_imagebuf(buf, path, attributes: dict | None = None, temp_prefix: str | None = None) -> Path:
     """`buf` with `attributes` into the image file `path` through OpenImageIO (the EXRs), under a hidden temporary name (atomic_path's,
     or `temp_prefix`) renamed into place once complete. Raises ImageError with a one-line reason."""
+    import OpenImageIO as oiio
+
     path = Path(path)
     fmt = image_format(path)
     for k, v in (attributes or {}).items():
@@ -155,6 +164,8 @@ def write_imagebuf(buf: oiio.ImageBuf, path, attributes: dict | None = None, tem
 
 def read_image(path) -> tuple[np.ndarray, tuple[str, ...]]:
     """(pixels (H, W, C) float32, channel names) of an image file."""
+    import OpenImageIO as oiio
+
     buf = oiio.ImageBuf(str(path))
     if buf.has_error:
         raise ImageError(f"cannot read {str(path)!r}: {buf.geterror()}")
