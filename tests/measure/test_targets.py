@@ -45,7 +45,8 @@ def folder(tmp_path):
     write(tmp_path, "ceiling", {"ceiling": {"auto": {"saturated_iterations": 200e9},
                                             "trig": {"saturated_iterations": 900e9}}})
     write(tmp_path, "poster", {"rows": [{"scene": "front", "rc": 0, "seconds": 45.0, "max_rss_mib": 3072.0}]})
-    write(tmp_path, "animate", {"rows": [{"output": "png", "frames": 100, "fps": 300.0, "rc": 0},
+    write(tmp_path, "animate", {"rows": [{"flight": "long", "output": "png", "frames": 400, "fps": 100.0, "rc": 0},
+                                         {"output": "png", "frames": 100, "fps": 300.0, "rc": 0},
                                          {"output": "video", "frames": 50, "fps": 60.0, "rc": 0}]})
     table = []
     for s, (c_ms, a_ms, c_de, a_de) in {"front": (1.0, 0.5, 20.0, 6.0), "cave": (2.0, 1.0, 50.0, 30.0)}.items():

@@ -24,7 +24,8 @@ from app.model.look import DEFAULT_LOOK
 CHECK_FILE = "targets.md"
 
 #: what a row lacks in files written before the field existed
-ROW_DEFAULTS = {"look": "thesis", "shadow_rays": "plain", "passes": "compute", "de": "auto"}
+#: (an animate row without `flight` is the short flight's: results from before the long one was measured)
+ROW_DEFAULTS = {"look": "thesis", "shadow_rays": "plain", "passes": "compute", "de": "auto", "flight": "short"}
 
 
 @dataclass(frozen=True)
