@@ -1,22 +1,26 @@
 """A flight's frame files, written by a pool of processes while the next frames render.
 
 Encoding a PNG costs far more than rendering its frame (a 1920 x 1080 frame: milliseconds of CPU
-against under a millisecond of an H100), and OpenImageIO holds the GIL while it writes a PNG, so
-threads of one process write one frame at a time. Frames are therefore written by WORKERS processes
-(one per CPU), overlapping each other and the rendering; at most `2 x workers` frames wait in memory.
+against under a millisecond of an H100), and the Python process that renders has one GIL. Frames are
+therefore written by WORKERS processes (one per CPU), each encoding one frame at a time, overlapping
+each other and the rendering; at most `2 x workers` frames wait in memory.
 
 The processes come from a fork server (multiprocessing's 'forkserver': a fresh interpreter that
 imports this module once and forks a worker from itself, never from the process that holds the GL
 context), started on a thread as the writer is made, so that their start overlaps the GL context and
 the shader compiles. An 8-bit frame travels through a block of shared memory (one per frame in
 flight, reused), not through a pipe: the read-back fills the block itself (buffer()), or the frame
-is copied in; a Frame (EXR, or PNG from floats) is pickled. The workers ignore
+is copied in; a Frame (EXR, or PNG from floats) is pickled. A new block is made only while the shared
+memory's file system (/dev/shm, a few tens of MB in some containers) has room for every block of the
+writer written in full and SHM_RESERVE more: writing past a full tmpfs would kill the process
+(SIGBUS). Frames that find no block go to the workers pickled, through the pipe (slower: a copy each
+way), and the run says so once on stderr. The workers ignore
 SIGINT: on Ctrl-C the run's process stops submitting and waits for the writes under way.
 
 What a frame file holds:
     PNG   8-bit RGB, the pixels app/output/images.py makes of the frame (from the read-back's packed
-          bytes, app/gpu/readback.py, or from a Frame), compressed as app/output/images.py compresses
-          every PNG (PNG_ATTRIBUTES: zlib level 1, the Sub row filter): the file `render` writes
+          bytes, app/gpu/readback.py, or from a Frame), written as every PNG of the package is
+          (app/output/png.py: the Sub filter, ISA-L's deflate): the file `render` writes
     EXR   R, G, B, A, Z, steps as app/output/images.py writes them; OpenEXR compresses the file's
           chunks on its own thread pool (OpenImageIO's `exr_threads`)
 
@@ -32,6 +36,7 @@ import multiprocessing
 import os
 import select
 import signal
+import sys
 import threading
 import time
 from collections import deque
@@ -41,34 +46,41 @@ from multiprocessing import shared_memory
 from pathlib import Path
 
 import numpy as np
-import OpenImageIO as oiio
 
-from app.output.images import ImageError, frame_to_imagebuf, image_format, image_spec, write_imagebuf
+from app.output.images import ImageError, file_pixels, frame_to_imagebuf, image_format, write_imagebuf, write_png
 
 #: writer processes: one per CPU this process may use (at least 2)
 WORKERS = max(2, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 2)
 #: a frame's hidden temporary files (its stem, a dot, random letters, its suffix)
 TEMP_GLOB = ".frame-*"
+#: where multiprocessing's shared memory lives (POSIX shm_open on Linux)
+SHM_FOLDER = "/dev/shm"
+#: bytes of SHM_FOLDER left free for everything else once the writer's blocks are all written
+SHM_RESERVE = 16 << 20
 
 
-def frame_imagebuf(image, fmt: str) -> oiio.ImageBuf:
-    """The ImageBuf of a frame: `image` is a Frame, or for PNG its (H, W, 3) uint8 pixels."""
-    if not isinstance(image, np.ndarray):
-        return frame_to_imagebuf(image, fmt)
-    if fmt != "png" or image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] != 3:
-        raise ValueError(f"pixels of shape {image.shape} and type {image.dtype} are no 8-bit RGB frame for {fmt}")
-    h, w, _ = image.shape
-    buf = oiio.ImageBuf(image_spec(w, h, "png"))       # the PNG attributes a Frame's file gets
-    buf.set_pixels(oiio.ROI(0, w, 0, h), np.ascontiguousarray(image))
-    return buf
+def shm_free() -> int | None:
+    """Bytes free in SHM_FOLDER, or None where there is no such file system to ask (no limit known)."""
+    try:
+        st = os.statvfs(SHM_FOLDER)
+    except OSError:
+        return None
+    return st.f_bavail * st.f_frsize
 
 
 def write_frame_file(image, path, attributes: dict | None = None) -> Path:
-    """A frame file at `path` (.png or .exr), written atomically; `image` as frame_imagebuf takes it.
-    Raises ImageError with a one-line reason."""
+    """A frame file at `path` (.png or .exr), written atomically; `image` is a Frame, or for PNG its
+    (H, W, 3) uint8 pixels. Raises ImageError with a one-line reason."""
     path = Path(path)
     fmt = image_format(path)
-    return write_imagebuf(frame_imagebuf(image, fmt), path, attributes, temp_prefix=f".{path.stem}.")
+    prefix = f".{path.stem}."
+    if isinstance(image, np.ndarray):
+        if fmt != "png":
+            raise ValueError(f"8-bit pixels make a PNG frame, not {fmt}")
+        return write_png(image, path, attributes, temp_prefix=prefix)
+    if fmt == "png":
+        return write_png(file_pixels(image, fmt), path, attributes, temp_prefix=prefix)
+    return write_imagebuf(frame_to_imagebuf(image, fmt), path, attributes, temp_prefix=prefix)
 
 
 def remove_temporaries(folder: Path) -> int:
@@ -130,7 +142,7 @@ def _write_shared(block: str, shape: tuple, path, attributes: dict | None) -> Pa
 
 def _pool(workers: int) -> ProcessPoolExecutor:
     ctx = multiprocessing.get_context("forkserver")
-    ctx.set_forkserver_preload([__name__])       # OpenImageIO and numpy imported once, in the fork server
+    ctx.set_forkserver_preload([__name__])       # numpy, ISA-L, OpenImageIO imported once, in the fork server
     return ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_start_worker,
                                initargs=(os.getpid(),))
 
@@ -147,6 +159,7 @@ class FrameWriter:
         self._pending: deque[tuple[int, Future, shared_memory.SharedMemory | None]] = deque()
         self._free: list[shared_memory.SharedMemory] = []
         self._blocks: list[shared_memory.SharedMemory] = []
+        self._warned = False          # the note that shared memory ran short is said once
         self._lent: dict[int, tuple[np.ndarray, shared_memory.SharedMemory]] = {}   # buffer()s not yet submitted
         self._pool: ProcessPoolExecutor | None = None
         self._start_error: BaseException | None = None
@@ -162,24 +175,43 @@ class FrameWriter:
         except BaseException as e:   # raised where the first frame is submitted
             self._start_error = e
 
+    def wait_started(self) -> None:
+        """Return once the worker processes have started (raises ImageError where they cannot)."""
+        self._ready_pool()
+
     def _ready_pool(self) -> ProcessPoolExecutor:
         self._starting.join()
         if self._pool is None:
             raise ImageError(f"cannot start the frame writer processes: {self._start_error}")
         return self._pool
 
-    def _block(self, nbytes: int) -> shared_memory.SharedMemory:
+    def _block(self, nbytes: int) -> shared_memory.SharedMemory | None:
+        """A free block of at least `nbytes`, or a new one where the shared memory has room for it and
+        for every block the writer holds, each counted in full (a block takes room only as it is
+        written), else None."""
         for k, shm in enumerate(self._free):
             if shm.size >= nbytes:
                 return self._free.pop(k)
+        free = shm_free()
+        needed = sum(b.size for b in self._blocks) + nbytes + SHM_RESERVE
+        if free is not None and free < needed:
+            if not self._warned:
+                self._warned = True
+                print(f"mandelbulb: note: {SHM_FOLDER} has {free / 2 ** 20:.0f} MiB free, too little for "
+                      f"another frame in shared memory ({len(self._blocks)} held, {needed / 2 ** 20:.0f} MiB "
+                      f"needed): frames go to the writer processes through pipes (slower)",
+                      file=sys.stderr, flush=True)
+            return None
         shm = shared_memory.SharedMemory(create=True, size=nbytes)
         self._blocks.append(shm)
         return shm
 
     def buffer(self, shape: tuple[int, int, int]) -> np.ndarray:
-        """An (H, W, 3) uint8 array in a shared memory block, for the read-back to fill: submitted, it
-        reaches the worker without a copy."""
+        """An (H, W, 3) uint8 array for the read-back to fill, in a shared memory block where one is
+        free or can be made: submitted, it reaches the worker without a copy (else pickled)."""
         shm = self._block(int(np.prod(shape)))
+        if shm is None:
+            return np.empty(shape, np.uint8)
         pixels = np.ndarray(shape, np.uint8, buffer=shm.buf)
         self._lent[id(pixels)] = (pixels, shm)
         return pixels
@@ -190,8 +222,8 @@ class FrameWriter:
         if lent is not None and lent[0] is image:
             shm = lent[1]
             future = pool.submit(_write_shared, shm.name, image.shape, path, attributes)
-        elif isinstance(image, np.ndarray) and image.dtype == np.uint8 and image.ndim == 3:
-            shm = self._block(image.nbytes)
+        elif isinstance(image, np.ndarray) and image.dtype == np.uint8 and image.ndim == 3 and \
+                (shm := self._block(image.nbytes)) is not None:
             np.ndarray(image.shape, np.uint8, buffer=shm.buf)[...] = image
             future = pool.submit(_write_shared, shm.name, image.shape, path, attributes)
         else:
