@@ -23,6 +23,20 @@ const int POWER_MINUS_ONE_LOWEST_BIT = POWER_MINUS_ONE & -POWER_MINUS_ONE;
 #define POWER_MINUS_ONE_TAKE(bit, result, x) \
     if ((POWER_MINUS_ONE & (bit)) != 0) result = (bit) == POWER_MINUS_ONE_LOWEST_BIT ? (x) : result * (x)
 #define POWER_MINUS_ONE_SQUARE(bit, x) if (POWER_MINUS_ONE >= (bit)) x = x * x
+
+// (x, y) / rho and rho = |(x, y)|; (1, 0) and 0 on the polar axis. In float a square root and a
+// division, one special-function instruction each and correctly rounded on llvmpipe. In double,
+// where each of them is a sequence of fused multiply-adds, from one inverse square root of rho^2.
+vec2 unitAzimuth(vec2 xy, out float rho) {
+    rho = length(xy);
+    return rho > 0.0 ? xy / rho : vec2(1.0, 0.0);
+}
+dvec2 unitAzimuth(dvec2 xy, out double rho) {
+    double rho2 = dot(xy, xy);
+    double inverse = rho2 > 0.0 ? inversesqrt(rho2) : 0.0LF;
+    rho = rho2 * inverse;
+    return rho2 > 0.0 ? xy * inverse : dvec2(1.0, 0.0);
+}
 #endif
 
 // Binary exponentiation, written out for the five bits an exponent of 2..16 has: the conditions are
@@ -51,8 +65,8 @@ real powIntegerMinusOne(real x) {
 }
 
 real3 bulbPowerInteger(real3 z) {
-    real rho = length(z.xy);
-    real2 unitXY = rho > 0.0 ? z.xy / rho : real2(1.0, 0.0);
+    real rho;
+    real2 unitXY = unitAzimuth(z.xy, rho);
     real2 polar = complexPowInteger(real2(z.z, rho));   // r^p (cos p theta, sin p theta)
     real2 azimuth = complexPowInteger(unitXY);          // (cos p phi, sin p phi)
     return real3(polar.y * azimuth.x, polar.y * azimuth.y, polar.x);
