@@ -230,6 +230,15 @@ def test_the_mesh_suite_runs_in_smoke_mode_at_a_small_resolution(tmp_path, capsy
     assert "mesh: mesh-2048 | 1 (1: watertight) | met |" in printed
 
 
+def test_only_runs_the_named_measurements_of_a_suite(tmp_path):
+    out = tmp_path / "run"
+    assert main(["bench", "--suite", "mesh", "--only", "mesh-2048", "--resolution", "24", "--out", str(out)]) == 0
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert [m["name"] for m in manifest["measurements"]] == ["mesh-2048"]
+    assert (out / "mesh-2048.json").exists() and not (out / "mesh-1024.json").exists()
+    assert manifest["command"].endswith("--resolution 24 --only mesh-2048")
+
+
 def test_animate_measurement_times_the_stages_and_two_flights(gl_context):
     """The stages each on their own (times and rates that are there and positive, a PNG's size), then
     the short and the long flight to PNG frames and to a video, every frame of each written."""
@@ -256,6 +265,8 @@ def test_animate_measurement_times_the_stages_and_two_flights(gl_context):
     (["--pack", "x.tgz"], "--pack goes with --suite"),
     (["--resolution", "64"], "--resolution goes with --suite"),
     (["--suite", "mesh", "--resolution", "5"], "--resolution must be in [8, 4096]"),
+    (["--suite", "mesh", "--only", "mesh-99"], "suite mesh has no measurement mesh-99 (it has mesh-1024, mesh-2048)"),
+    (["--only", "mesh-1024"], "--only goes with --suite"),
 ])
 def test_bad_suite_input_is_one_line(argv, message, capsys):
     assert main(["bench", *argv]) == 2

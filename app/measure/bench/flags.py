@@ -68,6 +68,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--suite", metavar="NAME",
                         help="run a declared suite of measurements into one results folder (--list-suites)")
     parser.add_argument("--list-suites", action="store_true", help="list the suites, one line each, and exit")
+    parser.add_argument("--only", metavar="NAME[,NAME]",
+                        help="with --suite: run only these of its measurements, in the suite's order (to run one "
+                             "again)")
     parser.add_argument("--pack", metavar="FILE.tgz",
                         help="with --suite: also pack the results folder into this archive (a new file), "
                              "after every measurement")

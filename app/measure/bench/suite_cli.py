@@ -9,6 +9,7 @@ results_folder.py), prints the targets against it (app/measure/bench/targets.py)
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime
 import shlex
 import shutil
@@ -17,12 +18,13 @@ from pathlib import Path
 from app.measure.bench import results_folder, targets
 from app.measure.bench.flags import add_arguments
 from app.measure.bench.suite_run import plan_suite, run_suite
-from app.measure.bench.suites import SUITES, list_suites
+from app.measure.bench.suites import SUITES, Suite, list_suites
 from app.errors import UserError
 from app.output.atomic import write_text
 
 #: the bench flags that go with --suite (its others are what a suite declares for itself)
-SUITE_FLAGS = ("width", "height", "frames", "resolution", "out", "gpu", "suite", "list_suites", "pack", "commit", "check")
+SUITE_FLAGS = ("width", "height", "frames", "resolution", "out", "gpu", "suite", "list_suites", "pack", "commit", "check",
+               "only")
 
 
 def run(args) -> int:
@@ -45,6 +47,8 @@ def run_suite_command(args) -> int:
     if suite is None:
         raise UserError(f"unknown suite {args.suite!r}: choose from {', '.join(SUITES)} (--list-suites)")
     _refuse_declared(args)
+    if args.only is not None:
+        suite = only(suite, args.only)
     if (args.width is None) != (args.height is None):
         raise UserError("a suite's size override needs both --width and --height")
     size = (args.width, args.height) if args.width is not None else None
@@ -96,6 +100,17 @@ def run_suite_command(args) -> int:
     return 0 if finished else 130
 
 
+def only(suite: Suite, names: str) -> Suite:
+    """The suite with only the measurements `names` (comma-separated) names, in its own order."""
+    wanted = [n.strip() for n in names.split(",") if n.strip()]
+    known = [m.name for m in suite.measurements]
+    unknown = [n for n in wanted if n not in known]
+    if not wanted or unknown:
+        raise UserError(f"--only: suite {suite.name} has no measurement {', '.join(unknown) or repr(names)} "
+                        f"(it has {', '.join(known)})")
+    return dataclasses.replace(suite, measurements=tuple(m for m in suite.measurements if m.name in wanted))
+
+
 def _refuse_declared(args) -> None:
     """A flag that a suite's measurements declare themselves (scenes, methods, parameters ...) is
     an error beside --suite rather than silently ignored."""
@@ -106,8 +121,8 @@ def _refuse_declared(args) -> None:
             continue
         if getattr(args, action.dest, action.default) != action.default:
             raise UserError(f"--suite declares its own measurements: {action.option_strings[0]} does not go with "
-                            f"it (a suite takes --width and --height, --frames, --resolution, --out, --pack, --commit, "
-                            f"--gpu)")
+                            f"it (a suite takes --width and --height, --frames, --resolution, --only, --out, --pack, "
+                            f"--commit, --gpu)")
 
 
 def _matplotlib_available() -> bool:
@@ -129,6 +144,8 @@ def _command(args, folder: Path, pack_path: Path | None) -> str:
         argv += ["--frames", str(args.frames)]
     if args.resolution is not None:
         argv += ["--resolution", str(args.resolution)]
+    if args.only is not None:
+        argv += ["--only", args.only]
     if args.gpu:
         argv += ["--gpu", str(args.gpu)]
     return shlex.join(argv)
