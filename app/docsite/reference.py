@@ -227,6 +227,7 @@ DEPENDENCY_LICENCES: dict[str, tuple[str, tuple[str, ...]]] = {
     "scikit-image": ("BSD-3-Clause (a few files BSD-2-Clause or MIT)", ("BSD-3-Clause",)),
     "trimesh": ("MIT", ("MIT",)),
     "fast-simplification": ("MIT", ("MIT",)),
+    "pillow": ("MIT-CMU (the HPND licence)", ("MIT-CMU", "HPND")),
     "pytest": ("MIT", ("MIT",)),
     "pytest-xvfb": ("MIT", ("MIT",)),
     "hypothesis": ("MPL-2.0", ("MPL-2.0",)),

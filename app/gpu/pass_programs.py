@@ -37,10 +37,10 @@ def shadow_step_factor(precision: str) -> int:
     so a ray leaving the surface takes steps about 5x too short; with the view ray's 50 steps, 27 %
     of zoom-6's shadow rays ran out (counted lit) on their own parts of the way, mostly in the gap
     between the fine and the coarse bundle (docs/shadow-bundles.md, "Steps"). In float, 2: with the
-    view ray's budget, 0.1-0.25 % of the lit-facing hit pixels at broccolis, cave and back had shadow
-    rays that ran out of steps where a float64 march to the light finds them blocked
-    (tests/gpu/test_shadow_accuracy.py); twice the budget leaves none at the benchmark views, for
-    under 1 % more shadow DE evaluations (docs/rendering/shadows.md)."""
+    view ray's budget, 0.22-0.25 % of the lit-facing hit pixels at broccolis, cave and close-top (64 x 64)
+    had shadow rays that ran out of steps where a float64 march to the light finds them blocked
+    (tests/gpu/test_shadow_accuracy.py); twice the budget leaves none of those, for under 1 % more
+    shadow DE evaluations (docs/rendering/shadows.md)."""
     return 4 if precision == "double" else 2
 
 

@@ -98,9 +98,3 @@ class AlbedoSampler:
 
     def __exit__(self, *exc):
         self.release()
-
-
-def vertex_albedo(ctx, scene: Scene, points, shader_dir=SHADER_DIR) -> np.ndarray:
-    """AlbedoSampler's albedo at `points`, once."""
-    with AlbedoSampler(ctx, scene, shader_dir) as albedo:
-        return albedo(points)

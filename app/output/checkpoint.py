@@ -146,3 +146,33 @@ def remove_path(path: Path) -> None:
             shutil.rmtree(path)
         else:
             path.unlink()
+
+
+class Store:
+    """What every checkpoint folder does with its arrays and its lock: a subclass keeps `folder` and
+    `_lock` (open_checkpoint's folder and lock)."""
+    folder: Path
+    _lock: int | None
+
+    def save_array(self, path: Path, a) -> None:
+        """`a` as .npy at `path`: written under a temporary name and renamed, so complete or absent."""
+        import numpy as np
+
+        tmp = path.with_name(path.name + ".tmp")
+        try:
+            with open(tmp, "wb") as f:
+                np.save(f, np.ascontiguousarray(a), allow_pickle=False)
+            os.replace(tmp, path)
+        except OSError as e:
+            remove_path(tmp)
+            raise ImageError(f"cannot write the checkpoint {str(path)!r}: {e.strerror or e}") from None
+
+    def release(self) -> None:
+        """Unlock, keeping the folder for the next run."""
+        if self._lock is not None:
+            os.close(self._lock)
+            self._lock = None
+
+    def remove(self) -> None:
+        self.release()
+        shutil.rmtree(self.folder, ignore_errors=True)

@@ -104,27 +104,6 @@ def mesh_settings(scene: Scene, grid: Grid, level: float) -> dict:
             "grid": {"origin": list(grid.origin), "step": grid.step, "counts": list(grid.counts)}, "level": level}
 
 
-def extract(slabs, grid: Grid, level: float) -> tuple[np.ndarray, np.ndarray]:
-    """Vertices (world units, float64) and triangles (int64) of the level set of the field that `slabs(k)`
-    gives plane by plane (float32 (nx, ny)), all the pieces in memory."""
-    verts, faces = [np.zeros((0, 3))], [np.zeros((0, 3), np.int64)]
-    for k, v, f in pieces(slabs, grid, level):
-        verts.append(grid.piece_world(k, v))
-        faces.append(f.astype(np.int64))
-    return np.concatenate(verts), np.concatenate(faces)
-
-
-def sample_mesh(ctx, scene: Scene, grid: Grid, level: float):
-    """The trimesh.Trimesh of the scene's fractal on `grid` at `level`, its DE sampled on the GPU, in memory."""
-    import trimesh
-
-    from app.gpu.slab_sampler import SlabSampler
-
-    with SlabSampler(ctx, scene, grid.origin, grid.step, grid.counts[0], grid.counts[1]) as sampler:
-        v, f = extract(sampler.slab, grid, level)
-    return trimesh.Trimesh(v, f, process=False)
-
-
 def extract_into(ctx, scene: Scene, grid: Grid, level: float, store: SlabStore, progress=None) -> None:
     """The pieces after the store's last into it, sampled on the GPU; progress() after each."""
     from app.gpu.slab_sampler import SlabSampler

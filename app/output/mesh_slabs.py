@@ -20,16 +20,13 @@ checkpoint takes about 18 bytes a triangle (12 for its indices, 6 for its share 
 from __future__ import annotations
 
 import contextlib
-import os
-import shutil
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from app.errors import UserError
-from app.output.checkpoint import LOCK, Kind, open_checkpoint, remove_path
-from app.output.images import ImageError
+from app.output.checkpoint import LOCK, Kind, Store, open_checkpoint, remove_path
 
 #: samples closer to the level than this (in voxels) are moved off it, so that every vertex lies strictly
 #: inside its grid edge: its coordinates then tell plane vertices from edge vertices exactly
@@ -141,7 +138,7 @@ def pieces(slabs, grid: Grid, level: float, start: int = 1, seam: Seam | None = 
 
 
 # -- the checkpoint --------------------------------------------------------------------------------
-class SlabStore:
+class SlabStore(Store):
     """A mesh export's checkpoint folder: the pieces of pairs 1..done (`save`, `load`, `sizes`), the
     partial output file (`partial`) and its lock. `open` finds, resumes or removes earlier ones."""
 
@@ -198,33 +195,14 @@ class SlabStore:
         return Seam.after(v, sum(nv for nv, _ in self.sizes) - len(v))
 
     def save(self, k: int, v: np.ndarray, f: np.ndarray) -> None:
-        """Pair k's piece (k = done + 1): each file written under a temporary name and renamed, the
-        triangles last, so a piece is complete or absent."""
+        """Pair k's piece (k = done + 1): the triangles last, so a piece is complete or absent."""
         assert k == self.done + 1
         for what, a in (("v", v), ("f", f)):
-            path = self._path(k, what)
-            tmp = path.with_name(path.name + ".tmp")
-            try:
-                with open(tmp, "wb") as file:
-                    np.save(file, np.ascontiguousarray(a), allow_pickle=False)
-                os.replace(tmp, path)
-            except OSError as e:
-                remove_path(tmp)
-                raise ImageError(f"cannot write the checkpoint {str(path)!r}: {e.strerror or e}") from None
+            self.save_array(self._path(k, what), a)
         self.sizes.append((len(v), len(f)))
 
     def load(self, k: int) -> tuple[np.ndarray, np.ndarray]:
         return (np.load(self._path(k, "v"), allow_pickle=False), np.load(self._path(k, "f"), allow_pickle=False))
-
-    def release(self) -> None:
-        """Unlock, keeping the folder for the next run."""
-        if self._lock is not None:
-            os.close(self._lock)
-            self._lock = None
-
-    def remove(self) -> None:
-        self.release()
-        shutil.rmtree(self.folder, ignore_errors=True)
 
 
 def _rows(path: Path, dtype) -> int | None:

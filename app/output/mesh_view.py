@@ -115,11 +115,10 @@ def render(ctx, mesh, size: int) -> np.ndarray:
 
 def write_view(mesh_path, png_path, size: int = 560, ctx=None) -> Path:
     """The picture of the mesh file `mesh_path` into `png_path` (size x size)."""
-    import OpenImageIO as oiio
     import trimesh
 
     from app.gpu.context import headless_context
-    from app.output.images import write_imagebuf
+    from app.output.images import write_png
 
     mesh = trimesh.load(mesh_path, force="mesh", process=False)
     own = ctx is None
@@ -129,9 +128,7 @@ def write_view(mesh_path, png_path, size: int = 560, ctx=None) -> Path:
     finally:
         if own:
             ctx.release()
-    buf = oiio.ImageBuf(oiio.ImageSpec(size, size, 3, oiio.UINT8))
-    buf.set_pixels(oiio.ROI(0, size, 0, size), pixels)
-    return write_imagebuf(buf, png_path)
+    return write_png(np.ascontiguousarray(pixels, np.uint8), png_path)
 
 
 def main(argv=None) -> int:

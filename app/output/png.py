@@ -2,7 +2,7 @@
 ISA-L (python-isal's zlib stream, level 2), written as a stream of rows.
 
 ISA-L deflates a frame several times faster than zlib at the same size (docs/what-we-tried.md: a
-1920 x 1080 frame in about a fifth of the CPU time of OpenImageIO's libpng at zlib level 1, which
+1920 x 1080 frame in about a sixth of the CPU time of OpenImageIO's libpng at zlib level 1, which
 spent a third of it copying the pixels into an ImageBuf). Rows reach the compressor in bands of BAND
 rows, whatever the sizes of the pieces the caller hands over, and each piece of compressed data the
 compressor gives back is one IDAT chunk, written as it comes (ISA-L keeps up to about a megabyte of

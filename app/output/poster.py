@@ -214,7 +214,8 @@ class PosterWriter:
         """Stop: the unfinished file is closed and removed, the checkpoint kept for the next run
         (`keep_tiles`, where it holds any) or removed."""
         if self._file is not None:
-            self._file.close()
+            with contextlib.suppress(OSError):     # a full disk fails the close's flush again
+                self._file.close()
             self._file = None
         elif self.out is not None:
             with _quiet_stderr(), contextlib.suppress(Exception):

@@ -12,15 +12,13 @@ from __future__ import annotations
 
 import contextlib
 import json
-import os
-import shutil
 from pathlib import Path
 
 import numpy as np
 
 from app.model.params import Scene
-from app.output.checkpoint import LOCK, Kind, open_checkpoint, remove_path
-from app.output.images import ImageError, image_spec
+from app.output.checkpoint import LOCK, Kind, Store, open_checkpoint, remove_path
+from app.output.images import image_spec
 from app.output.tasks import tile_grid
 
 #: the layout of a checkpoint folder (part of its digest: a new layout never resumes an old one)
@@ -37,7 +35,7 @@ def poster_settings(scene: Scene, tile: tuple[int, int], fmt: str, precision: st
 
 
 # -- the checkpoint --------------------------------------------------------------------------------
-class TileStore:
+class TileStore(Store):
     """A poster's checkpoint folder: its finished tiles (`done`, `save`, `load`), the partial output
     file (`partial`) and its lock. `open` finds, resumes or removes earlier ones."""
 
@@ -65,6 +63,7 @@ class TileStore:
                 say(f"resuming {out} from its checkpoint {folder.name}: {len(store.done)} of {len(rects)} tiles "
                     f"are done")
         return store
+
     def _find_tiles(self) -> None:
         """The tile files that are complete and of the right shape; anything else of an earlier run
         (temporary files, the partial output) is removed."""
@@ -98,27 +97,9 @@ class TileStore:
         return self.folder / f"{rect[0]}-{rect[1]}.npy"
 
     def save(self, rect, pixels: np.ndarray) -> None:
-        """The tile into the checkpoint: written under a temporary name and renamed, complete or absent."""
-        path = self._tile_path(rect)
-        tmp = path.with_name(path.name + ".tmp")
-        try:
-            with open(tmp, "wb") as f:
-                np.save(f, np.ascontiguousarray(pixels), allow_pickle=False)
-            os.replace(tmp, path)
-        except OSError as e:
-            remove_path(tmp)
-            raise ImageError(f"cannot write the checkpoint {str(path)!r}: {e.strerror or e}") from None
+        """The tile into the checkpoint, complete or absent."""
+        self.save_array(self._tile_path(rect), pixels)
         self.done.add(tuple(rect))
 
     def load(self, rect) -> np.ndarray:
         return np.load(self._tile_path(rect), allow_pickle=False)
-
-    def release(self) -> None:
-        """Unlock, keeping the folder for the next run."""
-        if self._lock is not None:
-            os.close(self._lock)
-            self._lock = None
-
-    def remove(self) -> None:
-        self.release()
-        shutil.rmtree(self.folder, ignore_errors=True)

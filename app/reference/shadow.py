@@ -12,8 +12,9 @@ the forward difference of the DE over a pixel's footprint at t.
 
 `reference_shadow` steps the DE, never more than half the distance to the origin (the set lies in
 |c| <= 2, as in reference_march), and ends a ray, lit, where it has passed the light or left the
-ball of radius `FAR_RADIUS` about the origin, outside which the power-8 set's DE exceeds
-shadow_alpha s for every s below 4 FAR_RADIUS (checked by tests/reference/test_shadow.py). A ray
+ball of radius `FAR_RADIUS` about the origin moving outward: at a point p outside it the power-8
+set's DE exceeds shadow_alpha (|p| + 2), more than shadow_alpha s for a ray from within |c| <= 2
+(checked by tests/reference/test_shadow.py). A ray
 still marching after `max_steps` is undecided; a comparison leaves it out.
 """
 

@@ -7,8 +7,8 @@ off: their ratio is the shadow factor (the AO and the colour are the same in bot
 pixels are the hit pixels that face light 1 (lit with shadows off) and whose reference march ended.
 Metric: the share of them on which renderer and reference agree (hard: factor > 0.5 is lit; soft:
 factor 0 is blocked), at least AGREEMENT, and the share the renderer calls lit that the reference
-finds blocked, at most WRONGLY_LIT: a shadow ray that runs out of steps counts lit, so that is the
-error a short step budget makes.
+finds blocked, at most WRONGLY_LIT pixels: a shadow ray that runs out of steps counts lit, so that is
+the error a short step budget makes.
 """
 
 import dataclasses
@@ -24,8 +24,8 @@ from tests.helpers import render, small_scene
 
 SIZE = 64
 AGREEMENT = 99.8     # % of the compared pixels
-WRONGLY_LIT = 0.15   # % of the compared pixels: 0.22-0.25 at broccolis, cave and close-top with the view
-                     # ray's step budget for shadow rays (pass_programs.shadow_step_factor 1)
+WRONGLY_LIT = 2      # pixels: 6-8 at broccolis, cave and close-top with the view ray's step budget for
+                     # shadow rays (pass_programs.shadow_step_factor 1), 0-2 with twice that
 
 #: views of no built-in scene: around the bulb, at a distance, and close to its surface
 OTHER_VIEWS = {
@@ -68,6 +68,6 @@ def test_shadow_agrees_with_a_float64_march_to_the_light(ctx, name, scene, look)
     assert n > 0.9 * facing.sum() > 100, (n, int(facing.sum()))
     assert 0 < blocked[decided].mean() < 1, "the view has both lit and shadowed pixels"
     agreement = 100.0 * float(np.mean((lit == ~blocked)[decided]))
-    wrongly_lit = 100.0 * float(np.mean((lit & blocked)[decided]))
+    wrongly_lit = int((lit & blocked & decided).sum())
     assert agreement >= AGREEMENT, (agreement, wrongly_lit, n)
     assert wrongly_lit <= WRONGLY_LIT, (agreement, wrongly_lit, n)

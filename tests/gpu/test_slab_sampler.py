@@ -4,7 +4,7 @@ both fractals, whatever the slab's shape and index."""
 import numpy as np
 import pytest
 
-from app.gpu.slab_sampler import SlabSampler, vertex_albedo
+from app.gpu.slab_sampler import AlbedoSampler, SlabSampler
 from app.model import fractals
 from app.model.params import load_scene
 
@@ -56,7 +56,8 @@ def orbit_trap_albedo(points, params):
 def test_vertex_albedo_is_the_orbit_trap_colour(ctx, rng):
     scene = load_scene("front")
     points = rng.uniform(-1.1, 1.1, (4000, 3))
-    got = vertex_albedo(ctx, scene, points)
+    with AlbedoSampler(ctx, scene) as albedo:
+        got = albedo(points)
     want = orbit_trap_albedo(points, scene.params)
     close = np.abs(got - want).max(axis=1) < 2e-3
     assert close.mean() > 0.97               # an orbit that escapes on the last step may differ in float32

@@ -322,17 +322,18 @@ def test_ceiling_probe_counts_evaluations_and_iterations_per_second(gl_context):
     assert 0 < rates["coherent_iterations_per_evaluation"] <= p.iterations
 
 
-def test_the_probe_dispatches_for_its_warm_up_time_before_it_times():
+def test_the_probe_dispatches_for_its_warm_up_time_before_it_times(monkeypatch):
     """An idle GPU's clock is low and rises only under load: the probe keeps dispatching for
     warmup_s before its timed dispatches, however short one dispatch is."""
     from app.measure import ceiling
 
     class Clocked:
         runs = 0
+        now = 0.0
 
         def run(self, *grid):
             Clocked.runs += 1
-            time.sleep(0.005)
+            Clocked.now += 1 / 64        # each dispatch takes 1/64 s of the fake clock (exact in binary)
 
     class Timer:
         def begin_frame(self): pass
@@ -344,9 +345,10 @@ def test_the_probe_dispatches_for_its_warm_up_time_before_it_times():
     class Ctx:
         def finish(self): pass
 
-    readings = ceiling._timed_runs(Ctx(), Timer(), Clocked(), (1, 1), repeats=2, warmup_s=0.1)
+    monkeypatch.setattr(ceiling.time, "perf_counter", lambda: Clocked.now)
+    readings = ceiling._timed_runs(Ctx(), Timer(), Clocked(), (1, 1), repeats=2, warmup_s=0.25)
     assert len(readings) == 2
-    assert Clocked.runs >= 2 + 0.1 / 0.006
+    assert Clocked.runs == 16 + 2
 
 
 def test_ceiling_probe_in_double_runs_the_double_build(gl_context, monkeypatch):
@@ -467,9 +469,9 @@ def test_a_frame_counts_the_iterations_of_its_evaluations(gl_context):
 
 def test_the_de_accuracy_measurement_charges_the_de_its_own_error_only(gl_context):
     """The de-accuracy points are float32 numbers and their reference is the float64 DE at them, so
-    the shipped trig-free DE is measured by its arithmetic (within issue 26's 2e-4 at p99 under
-    llvmpipe's IEEE float); the positions' own rounding is reported beside it, and alone it costs
-    as much again."""
+    the shipped trig-free DE is measured by its arithmetic: within 2e-4 at p99 under llvmpipe's
+    correctly rounded float (a GPU's approximate square roots and divisions may not be; the H100
+    measured 2.6e-4). The positions' own rounding is reported beside it, about as large."""
     from app.measure.bench.probes import accuracy_points, measure_accuracy
     from app.measure.bench.suites import DE_ACCURACY
     from app.model.params import load_scene

@@ -267,6 +267,7 @@ def test_animate_measurement_times_the_stages_and_two_flights(gl_context):
     (["--suite", "mesh", "--resolution", "5"], "--resolution must be in [8, 4096]"),
     (["--suite", "mesh", "--only", "mesh-99"], "suite mesh has no measurement mesh-99 (it has mesh-1024, mesh-2048)"),
     (["--only", "mesh-1024"], "--only goes with --suite"),
+    (["--suite", "poster", "--resolution", "64"], "suite poster exports no mesh"),
 ])
 def test_bad_suite_input_is_one_line(argv, message, capsys):
     assert main(["bench", *argv]) == 2

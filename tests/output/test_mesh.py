@@ -29,12 +29,32 @@ from app.reference import mandelbox
 N = 64
 
 
+def extract(slabs, grid, level):
+    """Vertices (world units) and triangles of the level set of the field that `slabs(k)` gives plane by
+    plane, all of mesh.pieces in memory (what an export streams piece by piece)."""
+    verts, faces = [np.zeros((0, 3))], [np.zeros((0, 3), np.int64)]
+    for k, v, f in mesh.pieces(slabs, grid, level):
+        verts.append(grid.piece_world(k, v))
+        faces.append(f.astype(np.int64))
+    return np.concatenate(verts), np.concatenate(faces)
+
+
+def sample_mesh(ctx, scene, grid, level):
+    """The trimesh.Trimesh of the scene's fractal on `grid` at `level`, its DE sampled on the GPU."""
+    from app.gpu.slab_sampler import SlabSampler
+
+    with SlabSampler(ctx, scene, grid.origin, grid.step, grid.counts[0], grid.counts[1]) as sampler:
+        v, f = extract(sampler.slab, grid, level)
+    return trimesh.Trimesh(v, f, process=False)
+
+
+
 @pytest.fixture(scope="module")
 def front(gl_context):
     scene = load_scene("front")
     grid = mesh.make_grid(scene, N)
     level = mesh.level_per_voxel(scene) * grid.step
-    return scene, grid, level, mesh.sample_mesh(gl_context, scene, grid, level)
+    return scene, grid, level, sample_mesh(gl_context, scene, grid, level)
 
 
 def test_the_stitched_pairs_are_marching_cubes_on_the_whole_grid():
@@ -48,7 +68,7 @@ def test_the_stitched_pairs_are_marching_cubes_on_the_whole_grid():
     field = np.minimum(np.linalg.norm(p - (0.3, 0, 0), axis=-1), np.linalg.norm(p + (0.3, 0.1, 0), axis=-1)) - 0.4
     field = (field + 0.1 * np.sin(7 * p[..., 2])).astype("f4")
     level = 0.05
-    v, f = mesh.extract(lambda n: field[:, :, n], grid, level)
+    v, f = extract(lambda n: field[:, :, n], grid, level)
     prepared = np.stack([mesh_slabs.prepare(field[:, :, n], level, grid.step, n in (0, grid.counts[2] - 1))
                          for n in range(grid.counts[2])], axis=2)
     wv, wf, _, _ = marching_cubes(prepared, level, method="lewiner", gradient_direction="descent")
@@ -141,7 +161,7 @@ def test_a_box_through_the_bulb_is_closed_on_its_faces(ctx):
     scene = load_scene("front")
     grid = mesh.make_grid(scene, 48, mesh.parse_box("-1.3,-1.3,0,1.3,1.3,1.3"))
     level = mesh.level_per_voxel(scene) * grid.step
-    m = mesh.sample_mesh(ctx, scene, grid, level)
+    m = sample_mesh(ctx, scene, grid, level)
     assert m.is_watertight and m.volume > 0
     # cut on the box's face z = 0: a cap within the first voxel layer (between its clamped samples and the next)
     assert 0 <= m.bounds[0, 2] < grid.step
@@ -151,7 +171,7 @@ def test_a_box_through_the_bulb_is_closed_on_its_faces(ctx):
 def test_the_mandelbox_goes_through_the_same_path(ctx):
     scene = load_scene("box")
     grid = mesh.make_grid(scene, 48)
-    m = mesh.sample_mesh(ctx, scene, grid, mesh.level_per_voxel(scene) * grid.step)
+    m = sample_mesh(ctx, scene, grid, mesh.level_per_voxel(scene) * grid.step)
     assert len(m.faces) > 5000 and m.is_watertight and m.is_winding_consistent and m.volume > 0
     assert m.bounds[1].max() < grid.origin[0] * -1 - grid.step      # inside the box: not closed by its faces
 

@@ -20,6 +20,7 @@ from app.measure.bench.flags import add_arguments
 from app.measure.bench.suite_run import plan_suite, run_suite
 from app.measure.bench.suites import SUITES, Suite, list_suites
 from app.errors import UserError
+from app.output.mesh import RESOLUTION_RANGE
 from app.output.atomic import write_text
 
 #: the bench flags that go with --suite (its others are what a suite declares for itself)
@@ -56,8 +57,12 @@ def run_suite_command(args) -> int:
         raise UserError("--width and --height must be in [1, 16384]")
     if args.frames is not None and args.frames < 1:
         raise UserError("--frames must be at least 1")
-    if args.resolution is not None and not 8 <= args.resolution <= 4096:
-        raise UserError("--resolution must be in [8, 4096]")
+    if args.resolution is not None:
+        low, high = RESOLUTION_RANGE
+        if not low <= args.resolution <= high:
+            raise UserError(f"--resolution must be in [{low}, {high}]")
+        if not any(m.kind == "mesh" for m in suite.measurements):
+            raise UserError(f"--resolution sets a mesh export's grid; suite {suite.name} exports no mesh")
     pack_path = Path(args.pack) if args.pack is not None else None
     if pack_path is not None:
         results_folder.check_pack(pack_path)
