@@ -4,7 +4,7 @@
 //   (x + i y) / rho = e^{i phi}      so  ((x + i y) / rho)^p = (cos p phi, sin p phi)
 // and Eq. 2.3's r^p (sin p theta cos p phi, sin p theta sin p phi, cos p theta) follows from
 // complex products alone. On the polar axis (rho = 0) phi = 0, as in the
-// trig path. Only +, *, / and sqrt: it runs in double as it is (real: precision.glsl).
+// trig path. Only +, *, /, sqrt and inversesqrt: it runs in double as it is (real: precision.glsl).
 // Requires: POWER_INTEGER (2..16), precision.glsl.
 
 real2 complexMul(real2 a, real2 b) {
