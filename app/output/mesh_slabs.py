@@ -28,11 +28,17 @@ import numpy as np
 from app.errors import UserError
 from app.output.checkpoint import LOCK, Kind, Store, open_checkpoint, remove_path
 
-#: samples closer to the level than this (in voxels) are moved off it, so that every vertex lies strictly
-#: inside its grid edge: its coordinates then tell plane vertices from edge vertices exactly
-NUDGE = 1e-3
+#: samples closer to the level than this (in voxels) are moved off it, and samples farther than SPAN
+#: voxels from it are moved to SPAN, so that every vertex lies inside its grid edge by at least
+#: NUDGE / (2 SPAN) of a voxel: far more than float32's rounding of the vertex's grid coordinates
+#: (marching cubes returns float32), up to 4096 (5e-4 there). Its coordinates then tell plane vertices
+#: from edge vertices, and two plane vertices apart, exactly. Where the DE is 1-Lipschitz, the samples
+#: of an edge the level crosses are within a voxel of it, and SPAN changes nothing; it binds where the
+#: DE jumps (inside the set, where the escape count changes), whose vertex positions it moves.
+NUDGE = 1e-2
+SPAN = 2.0
 #: the layout of a checkpoint folder (part of its digest: a new layout never resumes an old one)
-CHECKPOINT_LAYOUT = 1
+CHECKPOINT_LAYOUT = 2
 MANIFEST = "mesh.json"
 MESH = Kind(".mesh", MANIFEST, "mesh", "exporting this mesh", "slabs", "*-f.npy")
 #: a piece's triangles are int32 indices (what PLY stores): this many vertices at most
@@ -55,10 +61,12 @@ class Grid:
 
 
 def prepare(slab: np.ndarray, level: float, step: float, face: bool) -> np.ndarray:
-    """A slab ready for marching cubes: values within NUDGE voxels of the level moved above it, and the
-    grid's outer faces (its edge rows and columns, and the whole slab on the first and last planes) at
-    least one voxel above it, so that the surface is closed on the box."""
-    s = np.where(np.abs(slab - level) < NUDGE * step, np.float32(level + NUDGE * step), slab).astype("f4")
+    """A slab ready for marching cubes: values within NUDGE voxels of the level moved above it, values
+    beyond SPAN voxels moved to SPAN, and the grid's outer faces (its edge rows and columns, and the
+    whole slab on the first and last planes) at least one voxel above it, so that the surface is closed
+    on the box."""
+    s = np.clip(slab, level - SPAN * step, level + SPAN * step)
+    s = np.where(np.abs(s - level) < NUDGE * step, np.float32(level + NUDGE * step), s).astype("f4")
     floor = np.float32(level + step)
     if face:
         return np.maximum(s, floor)

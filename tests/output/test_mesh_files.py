@@ -128,3 +128,23 @@ def test_a_checkpoint_resumes_at_any_pair_to_the_same_pieces(tmp_path, samples):
     assert said == [f"removed {store.folder.name}, the checkpoint of an earlier mesh to m.stl with other settings "
                     "(26 of 26 slabs)"]
     assert list(out.parent.iterdir()) == []
+
+
+def test_a_field_that_jumps_across_the_level_far_from_the_origin_still_joins():
+    """At large grid coordinates float32 rounds a vertex close to a grid point onto it: where a field
+    jumps across the level (as the DE does inside the set, where the escape count changes), two plane
+    vertices on perpendicular edges of one grid point would share a position and the seam could not
+    join. Samples are held within SPAN voxels of the level, so each vertex keeps its own position."""
+    nx, ny, nz = 4096, 3, 4
+    grid = mesh_slabs.Grid((0.0, 0.0, 0.0), 1.0, (nx, ny, nz))
+    rng = np.random.default_rng(3)
+    # a field far below the level, except single samples just above it, each with both x neighbours
+    # far below: the vertices on its two x edges lie a hundred-thousandth of a voxel either side of it
+    field = np.full((nx, ny, nz), -1000.0, np.float32)
+    for x in range(3000, 4000, 10):
+        field[x, 1, 1:3] = 0.5 + rng.uniform(0.0, 0.01, 2).astype(np.float32)
+    field[0] = field[-1] = 10.0                     # something to close on the box's faces
+    pieces = list(mesh_slabs.pieces(lambda k: field[:, :, k], grid, 0.49))
+    vertices = np.concatenate([grid.piece_world(k, v) for k, v, _ in pieces])
+    assert len(vertices) > 0
+    assert len(np.unique(vertices, axis=0)) == len(vertices)     # joined, and no two vertices in one place
