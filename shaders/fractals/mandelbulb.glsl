@@ -11,6 +11,16 @@
 // POWER_INTEGER. With SHADOW_FLOAT_TAIL a double build also gets float DEFloat(vec3).
 
 #include "precision.glsl"
+
+// |z| of an iterate: in float the built-in; in double r^2 times its inverse square root (a double
+// square root is a longer sequence of fused multiply-adds; shaders/fractals/bulb_power.glsl takes rho
+// the same way)
+float vectorLength(vec3 z) { return length(z); }
+double vectorLength(dvec3 z) {
+    double r2 = dot(z, z);
+    return r2 > 0.0 ? r2 * inversesqrt(r2) : 0.0LF;
+}
+
 #ifdef PRECISION_DOUBLE
 #ifndef POWER_INTEGER
 #error PRECISION_DOUBLE needs an integer power (POWER_INTEGER): GLSL has no double acos, atan, pow, sin, cos

@@ -16,7 +16,7 @@ real DE(real3 pos) {
     real r = 0.0;
     bool escaped = false;
     for (int i = 0; i < bulbIterations; i++) {
-        r = length(z);
+        r = vectorLength(z);
         if (r > uEscapeRadius) { escaped = true; break; }
 #ifdef COUNT_DE_EVALUATIONS
         gDEIterations++;
@@ -39,7 +39,7 @@ real DE(real3 pos) {
     // An orbit that never escaped: Listing 2.1 would pair |z| from the top of the last pass with
     // the dr of its end, an estimate too small by about p r^(p-1) (with one iteration it is tiny
     // everywhere inside the bailout ball); |z| and dr of the same iterate belong together.
-    if (!escaped) r = length(z);
+    if (!escaped) r = vectorLength(z);
     // r = 0 only at the origin's orbit (inside the set): a tiny r makes the DE strictly negative,
     // so the hit test DE < alpha * t holds even at t = 0 (an exact 0 would never stop the ray)
     r = max(r, real(1e-30));
