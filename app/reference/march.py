@@ -61,30 +61,34 @@ def reference_de(pos, power: float, iterations: int) -> np.ndarray:
 
 
 def reference_march(eye, dirs, power: float, iterations: int, alpha: float,
-                    max_steps: int = REFERENCE_MAX_STEPS) -> tuple[np.ndarray, np.ndarray]:
-    """March rays from `eye` along unit `dirs` (..., 3). Returns (depth, decided): depth = t of the
-    hit, +inf on a miss; decided = False where the ray ran out of max_steps."""
-    eye = np.asarray(eye, np.float64)
+                    max_steps: int = REFERENCE_MAX_STEPS, t_end=None) -> tuple[np.ndarray, np.ndarray]:
+    """March rays from `eye` (one point, or one per ray) along unit `dirs` (..., 3) until t passes
+    `t_end` (one for all rays or one per ray; by default where no ray from the eye can hit any more,
+    4 (|eye| + 4)). Returns (depth, decided): depth = t of the hit, +inf on a miss; decided = False
+    where the ray ran out of max_steps."""
     dirs = np.asarray(dirs, np.float64)
     shape = dirs.shape[:-1]
     dirs = dirs.reshape(-1, 3)
+    origins = np.broadcast_to(np.asarray(eye, np.float64), shape + (3,)).reshape(-1, 3)
     n = len(dirs)
     t = np.zeros(n)
     depth = np.full(n, np.inf)
     active = np.ones(n, bool)
-    t_end = 4.0 * (float(np.linalg.norm(eye)) + 4.0)
+    if t_end is None:
+        t_end = 4.0 * (float(np.linalg.norm(origins, axis=-1).max(initial=0.0)) + 4.0)
+    t_end = np.broadcast_to(np.asarray(t_end, np.float64), shape).reshape(-1)
     for _ in range(max_steps):
         idx = np.flatnonzero(active)
         if idx.size == 0:
             break
-        p = eye + t[idx, None] * dirs[idx]
+        p = origins[idx] + t[idx, None] * dirs[idx]
         d = reference_de(p, power, iterations)
         hit = (d < alpha * t[idx]) | (d <= 0.0)
         depth[idx[hit]] = t[idx[hit]]
         active[idx[hit]] = False
         go = idx[~hit]
         t[go] += np.minimum(d[~hit], 0.5 * np.linalg.norm(p[~hit], axis=-1))
-        active[go[t[go] > t_end]] = False
+        active[go[t[go] > t_end[go]]] = False
     return depth.reshape(shape), (~active).reshape(shape)
 
 

@@ -10,11 +10,11 @@ shadow_alpha s, s the distance from o (Eq. 5.4 with the shadow rays' alpha).
 `shadow_origins` recomputes n here, by the renderer's rule but in float64 and with `reference_de`:
 the forward difference of the DE over a pixel's footprint at t.
 
-`reference_shadow` steps the DE, never more than half the distance to the origin (the set lies in
-|c| <= 2, as in reference_march), and ends a ray, lit, where it has passed the light or left the
-ball of radius `FAR_RADIUS` about the origin moving outward: at a point p outside it the power-8
-set's DE exceeds shadow_alpha (|p| + 2), more than shadow_alpha s for a ray from within |c| <= 2
-(checked by tests/reference/test_shadow.py). A ray
+`reference_shadow` is app/reference/march.py's march with the shadow rays' alpha, from each
+origin toward the light (steps of the DE, never more than half the distance to the origin), and
+ends a ray, lit, where it has passed the light or left the ball of radius `FAR_RADIUS` about the
+origin: at a point p outside it the power-8 set's DE exceeds shadow_alpha (|p| + 2), more than
+shadow_alpha s for a ray from within |c| <= 2 (checked by tests/reference/test_shadow.py). A ray
 still marching after `max_steps` is undecided; a comparison leaves it out.
 """
 
@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.reference.march import reference_de
+from app.reference.march import reference_de, reference_march
 
 #: a shadow ray that leaves this ball about the origin cannot be blocked any more
 FAR_RADIUS = 2.0
@@ -47,28 +47,15 @@ def shadow_origins(points, depth, normals, alpha: float) -> np.ndarray:
 
 def reference_shadow(origins, light, power: float, iterations: int, shadow_alpha: float,
                      max_steps: int = SHADOW_MAX_STEPS) -> tuple[np.ndarray, np.ndarray]:
-    """March from `origins` (N, 3) toward the point light `light`. Returns (blocked, decided)."""
+    """March from `origins` (N, 3) toward the point light `light` (reference_march, with the shadow
+    rays' alpha), each ray until it passes the light or leaves the ball of FAR_RADIUS. Returns
+    (blocked, decided)."""
     o = np.asarray(origins, np.float64)
-    light = np.asarray(light, np.float64)
-    to_light = light - o
-    s_end = np.linalg.norm(to_light, axis=-1)
-    dirs = to_light / s_end[:, None]
-    n = len(o)
-    s = np.zeros(n)
-    blocked = np.zeros(n, bool)
-    active = np.ones(n, bool)
-    for _ in range(max_steps):
-        idx = np.flatnonzero(active)
-        if idx.size == 0:
-            break
-        p = o[idx] + s[idx, None] * dirs[idx]
-        d = reference_de(p, power, iterations)
-        hit = d < shadow_alpha * s[idx]
-        blocked[idx[hit]] = True
-        active[idx[hit]] = False
-        go = idx[~hit]
-        s[go] += np.minimum(d[~hit], 0.5 * np.linalg.norm(p[~hit], axis=-1))
-        q = o[go] + s[go, None] * dirs[go]
-        left = (s[go] > s_end[go]) | ((np.linalg.norm(q, axis=-1) > FAR_RADIUS) & ((q * dirs[go]).sum(-1) > 0))
-        active[go[left]] = False
-    return blocked, ~active
+    to_light = np.asarray(light, np.float64) - o
+    s_light = np.linalg.norm(to_light, axis=-1)
+    dirs = to_light / s_light[:, None]
+    b = (o * dirs).sum(-1)
+    leaves = -b + np.sqrt(np.maximum(b * b - ((o * o).sum(-1) - FAR_RADIUS ** 2), 0.0))
+    depth, decided = reference_march(o, dirs, power, iterations, shadow_alpha, max_steps,
+                                     t_end=np.minimum(s_light, leaves))
+    return np.isfinite(depth), decided
