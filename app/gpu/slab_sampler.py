@@ -22,31 +22,28 @@ GROUP = 8
 COLOUR_CHUNK = 1 << 20
 
 
-class SlabSampler:
-    """DE at origin + step * (i, j, k) for i < nx, j < ny, one slab k per `slab(k)` call, as the
-    render passes compute it (the scene's fractal, its parameters and their specialisation)."""
+class _SceneCompute:
+    """A compute program of the scene's fractal, its parameters set (those a specialised build did not
+    compile in), and the buffers it owns; released with them, or as a context manager."""
 
-    def __init__(self, ctx, scene: Scene, origin, step: float, nx: int, ny: int, shader_dir=SHADER_DIR):
-        self.ctx, self.nx, self.ny = ctx, int(nx), int(ny)
-        self.program = Program(ctx, {"compute_shader": "mesh_sample.comp"},
-                               {**de_defines(scene), "FRACTAL": scene.fractal}, Path(shader_dir))
+    def __init__(self, ctx, scene: Scene, shader: str, defines: dict, uniforms: dict, shader_dir):
+        self.ctx = ctx
+        self.program = Program(ctx, {"compute_shader": shader},
+                               {**de_defines(scene), "FRACTAL": scene.fractal, **defines}, Path(shader_dir))
         prog = self.program.glo
-        uniforms = {**uniform_values(scene.params), **fractals.radii(scene.fractal, scene.params),
-                    "uOrigin": tuple(float(x) for x in origin), "uStep": float(step), "uSize": (self.nx, self.ny)}
-        for name, value in uniforms.items():
-            if name in prog:            # a specialised build compiles some of them in
+        for name, value in {**uniform_values(scene.params), **fractals.radii(scene.fractal, scene.params),
+                            **uniforms}.items():
+            if name in prog:
                 prog[name].value = value
-        self.buffer = ctx.buffer(reserve=4 * self.nx * self.ny)
+        self.buffers = []
 
-    def slab(self, k: int) -> np.ndarray:
-        """Slab k's DEs as float32 (nx, ny): [i, j] is the sample at origin + step * (i, j, k)."""
-        self.program.glo["uSlab"].value = int(k)
-        self.buffer.bind_to_storage_buffer(0)
-        self.program.glo.run((self.nx + GROUP - 1) // GROUP, (self.ny + GROUP - 1) // GROUP)
-        return np.frombuffer(self.buffer.read(), "f4").reshape(self.ny, self.nx).T.copy()
+    def buffer(self, size: int):
+        self.buffers.append(self.ctx.buffer(reserve=size))
+        return self.buffers[-1]
 
     def release(self) -> None:
-        self.buffer.release()
+        for b in self.buffers:
+            b.release()
         self.program.release()
 
     def __enter__(self):
@@ -56,21 +53,33 @@ class SlabSampler:
         self.release()
 
 
-class AlbedoSampler:
+class SlabSampler(_SceneCompute):
+    """DE at origin + step * (i, j, k) for i < nx, j < ny, one slab k per `slab(k)` call, as the
+    render passes compute it (the scene's fractal, its parameters and their specialisation)."""
+
+    def __init__(self, ctx, scene: Scene, origin, step: float, nx: int, ny: int, shader_dir=SHADER_DIR):
+        self.nx, self.ny = int(nx), int(ny)
+        super().__init__(ctx, scene, "mesh_sample.comp", {},
+                         {"uOrigin": tuple(float(x) for x in origin), "uStep": float(step),
+                          "uSize": (self.nx, self.ny)}, shader_dir)
+        self.samples = self.buffer(4 * self.nx * self.ny)
+
+    def slab(self, k: int) -> np.ndarray:
+        """Slab k's DEs as float32 (nx, ny): [i, j] is the sample at origin + step * (i, j, k)."""
+        self.program.glo["uSlab"].value = int(k)
+        self.samples.bind_to_storage_buffer(0)
+        self.program.glo.run((self.nx + GROUP - 1) // GROUP, (self.ny + GROUP - 1) // GROUP)
+        return np.frombuffer(self.samples.read(), "f4").reshape(self.ny, self.nx).T.copy()
+
+
+class AlbedoSampler(_SceneCompute):
     """The artist look's orbit-trap albedo (linear RGB in (0, 1], float32 (n, 3)) at points (n, 3), as the
     render passes colour a hit there (shaders/orbit_trap.glsl): one program for any number of calls."""
 
     def __init__(self, ctx, scene: Scene, shader_dir=SHADER_DIR):
-        self.ctx = ctx
-        self.program = Program(ctx, {"compute_shader": "mesh_colour.comp"},
-                               {**de_defines(scene), "FRACTAL": scene.fractal, "ORBIT_TRAP_COLOUR": True},
-                               Path(shader_dir))
-        prog = self.program.glo
-        for name, value in {**uniform_values(scene.params), **fractals.radii(scene.fractal, scene.params)}.items():
-            if name in prog:
-                prog[name].value = value
-        self.inp = ctx.buffer(reserve=16 * COLOUR_CHUNK)
-        self.res = ctx.buffer(reserve=16 * COLOUR_CHUNK)
+        super().__init__(ctx, scene, "mesh_colour.comp", {"ORBIT_TRAP_COLOUR": True}, {}, shader_dir)
+        self.inp = self.buffer(16 * COLOUR_CHUNK)
+        self.res = self.buffer(16 * COLOUR_CHUNK)
 
     def __call__(self, points) -> np.ndarray:
         prog = self.program.glo
@@ -87,14 +96,3 @@ class AlbedoSampler:
             read = np.frombuffer(self.res.read(size=16 * len(chunk)), "f4").reshape(-1, 4)
             out[start:start + len(chunk)] = read[:, :3]
         return out
-
-    def release(self) -> None:
-        self.inp.release()
-        self.res.release()
-        self.program.release()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.release()
