@@ -35,13 +35,19 @@ def wall_ms(ctx, render, frames: int) -> list[float]:
 WARMUP_S = 0.6
 
 
-def warm_up(ctx, renderer, scene: Scene, frames: int, seconds: float = WARMUP_S) -> None:
-    """Render at least `frames` frames and for at least `seconds`, each finished before the next."""
+def keep_busy(ctx, work, times: int, seconds: float) -> None:
+    """Run `work()` at least `times` times and for at least `seconds`, each finished before the next:
+    an idle GPU has lowered its clocks and raises them only under load for a while."""
     started, n = time.perf_counter(), 0
-    while n < frames or time.perf_counter() - started < seconds:
-        renderer.render(scene)
+    while n < times or time.perf_counter() - started < seconds:
+        work()
         ctx.finish()
         n += 1
+
+
+def warm_up(ctx, renderer, scene: Scene, frames: int, seconds: float = WARMUP_S) -> None:
+    """Render at least `frames` frames and for at least `seconds`, each finished before the next."""
+    keep_busy(ctx, lambda: renderer.render(scene), frames, seconds)
 
 
 def spread(values) -> dict:

@@ -25,7 +25,7 @@ from app.gpu.precision_choice import precision_defines
 from app.gpu.specialisation import de_defines
 from app.gpu.shaders import SHADER_DIR, load
 from app.gpu.clocks import sm_clocks
-from app.gpu.frame_timing import WARMUP_S, trusted_reading
+from app.gpu.frame_timing import WARMUP_S, keep_busy, trusted_reading
 from app.gpu.timing import PassTimer
 
 #: invocations x samples per dispatch: 67 M evaluations, over 15 times an H100 full (132 SMs x 2048 threads)
@@ -124,12 +124,7 @@ def _timed_runs(ctx, timer: PassTimer, prog, grid: tuple[int, int], repeats: int
     the wall clock stops, after dispatches of it for at least `warmup_s` seconds: an idle GPU runs
     its SMs at a fraction of their clock (an H100 at about 400 MHz of 1980) and takes a while to
     raise it, and one dispatch of a few milliseconds does not."""
-    started = time.perf_counter()
-    while True:
-        prog.run(*grid)
-        ctx.finish()
-        if time.perf_counter() - started >= warmup_s:
-            break
+    keep_busy(ctx, lambda: prog.run(*grid), 1, warmup_s)
     readings = []
     for _ in range(repeats):
         started = time.perf_counter()
