@@ -50,7 +50,7 @@ def run(args) -> int:
 
     if args.list_suites or args.suite is not None or args.check is not None:
         return suite_cli.run(args)
-    for flag in ("pack", "commit", "resolution", "only"):
+    for flag in suite_cli.SUITE_ONLY_FLAGS:
         if getattr(args, flag) is not None:
             raise UserError(f"--{flag} goes with --suite")
     pl = plan(args, DEFAULT_SCENES)

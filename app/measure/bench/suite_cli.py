@@ -24,8 +24,10 @@ from app.output.mesh import RESOLUTION_RANGE
 from app.output.atomic import write_text
 
 #: the bench flags that go with --suite (its others are what a suite declares for itself)
-SUITE_FLAGS = ("width", "height", "frames", "resolution", "out", "gpu", "suite", "list_suites", "pack", "commit", "check",
-               "only")
+#: flags that mean something only with --suite
+SUITE_ONLY_FLAGS = ("resolution", "pack", "commit", "only")
+#: the flags --suite takes
+SUITE_FLAGS = ("width", "height", "frames", "out", "gpu", "suite", "list_suites", "check") + SUITE_ONLY_FLAGS
 
 
 def run(args) -> int:
