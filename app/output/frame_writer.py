@@ -47,7 +47,7 @@ from pathlib import Path
 
 import numpy as np
 
-from app.output.images import ImageError, file_pixels, frame_to_imagebuf, image_format, write_imagebuf, write_png
+from app.output.images import ImageError, image_format, write_frame, write_png
 
 #: writer processes: one per CPU this process may use (at least 2)
 WORKERS = max(2, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 2)
@@ -78,9 +78,7 @@ def write_frame_file(image, path, attributes: dict | None = None) -> Path:
         if fmt != "png":
             raise ValueError(f"8-bit pixels make a PNG frame, not {fmt}")
         return write_png(image, path, attributes, temp_prefix=prefix)
-    if fmt == "png":
-        return write_png(file_pixels(image, fmt), path, attributes, temp_prefix=prefix)
-    return write_imagebuf(frame_to_imagebuf(image, fmt), path, attributes, temp_prefix=prefix)
+    return write_frame(image, path, attributes, temp_prefix=prefix)
 
 
 def remove_temporaries(folder: Path) -> int:

@@ -118,14 +118,15 @@ def check_writable(path) -> None:
         raise ImageError(f"cannot write {shown}: {e}") from None
 
 
-def write_frame(frame: Frame, path, extra_attributes: dict | None = None) -> Path:
-    """Write atomically; returns the path. Raises ImageError with a one-line reason. Whether the file
-    can be written at all is check_output's question, asked by the callers before they render."""
+def write_frame(frame: Frame, path, extra_attributes: dict | None = None, temp_prefix: str | None = None) -> Path:
+    """Write atomically (under atomic_path's hidden temporary name, or `temp_prefix`'s); returns the
+    path. Raises ImageError with a one-line reason. Whether the file can be written at all is
+    check_output's question, asked by the callers before they render."""
     path = Path(path)
     fmt = image_format(path)
     if fmt == "png":
-        return write_png(file_pixels(frame, fmt), path, extra_attributes)
-    return write_imagebuf(frame_to_imagebuf(frame, fmt), path, extra_attributes)
+        return write_png(file_pixels(frame, fmt), path, extra_attributes, temp_prefix)
+    return write_imagebuf(frame_to_imagebuf(frame, fmt), path, extra_attributes, temp_prefix)
 
 
 def write_png(pixels: np.ndarray, path, attributes: dict | None = None, temp_prefix: str | None = None) -> Path:
