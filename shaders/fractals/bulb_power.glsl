@@ -3,8 +3,15 @@
 //   z + i rho = r e^{i theta}        so  (z + i rho)^p = r^p (cos p theta, sin p theta)
 //   (x + i y) / rho = e^{i phi}      so  ((x + i y) / rho)^p = (cos p phi, sin p phi)
 // and Eq. 2.3's r^p (sin p theta cos p phi, sin p theta sin p phi, cos p theta) follows from
-// complex products alone. On the polar axis (rho = 0) phi = 0, as in the
-// trig path. Only +, *, /, sqrt and inversesqrt: it runs in double as it is (real: precision.glsl).
+// complex products alone. On the polar axis (rho = 0) phi = 0, as in the trig path.
+//
+// Each power is the square of its base, taken from rho^2 = x^2 + y^2 rather than from rho, raised to
+// p / 2 (times the base once more for an odd p):
+//   (z + i rho)^2 = (z^2 - rho^2, 2 z rho)    and    ((x + i y) / rho)^2 = (x^2 - y^2, 2 x y) / rho^2.
+// For an even p the azimuth thus needs no square root, and rho's rounding enters the polar power
+// once (in 2 z rho) instead of being raised to the p-th power with the base; r^(p-1) for the
+// derivative is (r^2)^((p-1)/2), times r for an even p. docs/de-accuracy.md counts what each
+// rounding costs. Only +, *, / and square roots: it runs in double as it is (real: precision.glsl).
 // Requires: POWER_INTEGER (2..16), precision.glsl.
 
 real2 complexMul(real2 a, real2 b) {
@@ -13,61 +20,62 @@ real2 complexMul(real2 a, real2 b) {
 
 #ifndef BULB_POWER_BITS
 #define BULB_POWER_BITS
-const int POWER_LOWEST_BIT = POWER_INTEGER & -POWER_INTEGER;
-#define POWER_TAKE(bit, result, a, times) \
-    if ((POWER_INTEGER & (bit)) != 0) result = (bit) == POWER_LOWEST_BIT ? (a) : times(result, a)
-#define POWER_SQUARE(bit, a, times) if (POWER_INTEGER >= (bit)) a = times(a, a)
+// Binary exponentiation by a compile-time exponent E (1..8), written out for its four bits: the
+// conditions are constants, so each power compiles to its squarings and products alone. (A loop
+// over the bits computes the same, but the GLSL compilers tried leave it a loop with its branches.)
+// The lowest set bit takes the power itself rather than 1 x it.
+#define POWER_TAKE(E, bit, result, a, times) \
+    if (((E) & (bit)) != 0) result = ((E) & -(E)) == (bit) ? (a) : times(result, a)
+#define POWER_SQUARE(E, bit, a, times) if ((E) >= (bit)) a = times(a, a)
+#define POWER_BY(E, result, a, times)                                          \
+    POWER_TAKE(E, 1, result, a, times);                                        \
+    POWER_SQUARE(E, 2, a, times); POWER_TAKE(E, 2, result, a, times);          \
+    POWER_SQUARE(E, 4, a, times); POWER_TAKE(E, 4, result, a, times);          \
+    POWER_SQUARE(E, 8, a, times); POWER_TAKE(E, 8, result, a, times)
+#define POWER_HALF (POWER_INTEGER / 2)
+#define POWER_ODD ((POWER_INTEGER & 1) != 0)
+#define POWER_MINUS_ONE_HALF ((POWER_INTEGER - 1) / 2)
+#define realMul(a, b) ((a) * (b))
 
-#define POWER_MINUS_ONE (POWER_INTEGER - 1)
-const int POWER_MINUS_ONE_LOWEST_BIT = POWER_MINUS_ONE & -POWER_MINUS_ONE;
-#define POWER_MINUS_ONE_TAKE(bit, result, x) \
-    if ((POWER_MINUS_ONE & (bit)) != 0) result = (bit) == POWER_MINUS_ONE_LOWEST_BIT ? (x) : result * (x)
-#define POWER_MINUS_ONE_SQUARE(bit, x) if (POWER_MINUS_ONE >= (bit)) x = x * x
-
-// (x, y) / rho and rho = |(x, y)|; (1, 0) and 0 on the polar axis. In float a square root and a
-// division, one special-function instruction each and correctly rounded on llvmpipe. In double,
-// where each of them is a sequence of fused multiply-adds, from one inverse square root of rho^2.
-vec2 unitAzimuth(vec2 xy, out float rho) {
-    rho = length(xy);
-    return rho > 0.0 ? xy / rho : vec2(1.0, 0.0);
+// rho = |(x, y)| and 1 / rho^2 (0 on the polar axis). In float a square root and a reciprocal, one
+// special-function instruction each. In double, where each of them is a sequence of fused
+// multiply-adds, both from one inverse square root.
+float azimuthRadius(float rho2, out float inverseRho2) {
+    inverseRho2 = rho2 > 0.0 ? 1.0 / rho2 : 0.0;
+    return sqrt(rho2);
 }
-dvec2 unitAzimuth(dvec2 xy, out double rho) {
-    double rho2 = dot(xy, xy);
+double azimuthRadius(double rho2, out double inverseRho2) {
     double inverse = rho2 > 0.0 ? inversesqrt(rho2) : 0.0LF;
-    rho = rho2 * inverse;
-    return rho2 > 0.0 ? xy * inverse : dvec2(1.0, 0.0);
+    inverseRho2 = inverse * inverse;
+    return rho2 * inverse;
 }
 #endif
 
-// Binary exponentiation, written out for the five bits an exponent of 2..16 has: the conditions are
-// compile-time constants, so each power compiles to its squarings and products alone. (A loop
-// `for (n = POWER_INTEGER; n > 0; n >>= 1)` computes the same, but the GLSL compilers tried leave it
-// a loop with its branches.) The lowest set bit takes the power itself rather than 1 x it.
-// a^POWER_INTEGER:
-real2 complexPowInteger(real2 a) {
+// a^p from a^2 (aSquared) and a (used for an odd p only)
+real2 complexPowFromSquare(real2 aSquared, real2 a) {
     real2 result = real2(1.0, 0.0);
-    POWER_TAKE(1, result, a, complexMul);
-    POWER_SQUARE(2, a, complexMul);  POWER_TAKE(2, result, a, complexMul);
-    POWER_SQUARE(4, a, complexMul);  POWER_TAKE(4, result, a, complexMul);
-    POWER_SQUARE(8, a, complexMul);  POWER_TAKE(8, result, a, complexMul);
-    POWER_SQUARE(16, a, complexMul); POWER_TAKE(16, result, a, complexMul);
-    return result;
+    POWER_BY(POWER_HALF, result, aSquared, complexMul);
+    return POWER_ODD ? complexMul(result, a) : result;
 }
 
-// x^(POWER_INTEGER - 1), for the derivative's chain rule: the same bits of POWER_INTEGER - 1
-real powIntegerMinusOne(real x) {
+// r^(p - 1), for the derivative's chain rule, from r and r^2
+real radiusPowerMinusOne(real r, real r2) {
     real result = 1.0;
-    POWER_MINUS_ONE_TAKE(1, result, x);
-    POWER_MINUS_ONE_SQUARE(2, x);  POWER_MINUS_ONE_TAKE(2, result, x);
-    POWER_MINUS_ONE_SQUARE(4, x);  POWER_MINUS_ONE_TAKE(4, result, x);
-    POWER_MINUS_ONE_SQUARE(8, x);  POWER_MINUS_ONE_TAKE(8, result, x);
-    return result;
+#if POWER_INTEGER > 2
+    POWER_BY(POWER_MINUS_ONE_HALF, result, r2, realMul);
+#endif
+    return POWER_ODD ? result : result * r;
 }
 
 real3 bulbPowerInteger(real3 z) {
-    real rho;
-    real2 unitXY = unitAzimuth(z.xy, rho);
-    real2 polar = complexPowInteger(real2(z.z, rho));   // r^p (cos p theta, sin p theta)
-    real2 azimuth = complexPowInteger(unitXY);          // (cos p phi, sin p phi)
+    real rho2 = dot(z.xy, z.xy);
+    real inverseRho2;
+    real rho = azimuthRadius(rho2, inverseRho2);
+    real2 polar = complexPowFromSquare(real2(z.z * z.z - rho2, 2.0 * z.z * rho), real2(z.z, rho));
+    // on the polar axis (x, y) = 0: the azimuth (1, 0), phi = 0
+    real2 azimuthSquared = rho2 > 0.0 ? real2(z.x * z.x - z.y * z.y, 2.0 * z.x * z.y) * inverseRho2
+                                      : real2(1.0, 0.0);
+    real2 azimuth = complexPowFromSquare(azimuthSquared, rho2 > 0.0 ? z.xy * (rho * inverseRho2)
+                                                                    : real2(1.0, 0.0));
     return real3(polar.y * azimuth.x, polar.y * azimuth.y, polar.x);
 }

@@ -12,14 +12,11 @@
 
 #include "precision.glsl"
 
-// |z| of an iterate: in float the built-in; in double r^2 times its inverse square root (a double
-// square root is a longer sequence of fused multiply-adds; shaders/fractals/bulb_power.glsl takes rho
-// the same way)
-float vectorLength(vec3 z) { return length(z); }
-double vectorLength(dvec3 z) {
-    double r2 = dot(z, z);
-    return r2 > 0.0 ? r2 * inversesqrt(r2) : 0.0LF;
-}
+// |z| of an iterate from |z|^2: in float the built-in square root; in double r^2 times its inverse
+// square root (a double square root is a longer sequence of fused multiply-adds;
+// shaders/fractals/bulb_power.glsl takes rho the same way)
+float radiusFromSquare(float r2) { return sqrt(r2); }
+double radiusFromSquare(double r2) { return r2 > 0.0 ? r2 * inversesqrt(r2) : 0.0LF; }
 
 #ifdef PRECISION_DOUBLE
 #ifndef POWER_INTEGER

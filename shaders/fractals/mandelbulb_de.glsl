@@ -16,13 +16,14 @@ real DE(real3 pos) {
     real r = 0.0;
     bool escaped = false;
     for (int i = 0; i < bulbIterations; i++) {
-        r = vectorLength(z);
+        real r2 = dot(z.xy, z.xy) + z.z * z.z;   // x^2 + y^2 as the power map takes it
+        r = radiusFromSquare(r2);
         if (r > uEscapeRadius) { escaped = true; break; }
 #ifdef COUNT_DE_EVALUATIONS
         gDEIterations++;
 #endif
 #ifdef POWER_INTEGER
-        dr = min(powIntegerMinusOne(r) * bulbPower * dr + 1.0, real(1e30));   // stays finite: no 0 * inf
+        dr = min(radiusPowerMinusOne(r, r2) * bulbPower * dr + 1.0, real(1e30));   // stays finite: no 0 * inf
         z = bulbPowerInteger(z) + pos;
 #else
         // polar coordinates; acos's argument clamped (rounding), theta = 0 at r = 0 (origin),
@@ -39,7 +40,7 @@ real DE(real3 pos) {
     // An orbit that never escaped: Listing 2.1 would pair |z| from the top of the last pass with
     // the dr of its end, an estimate too small by about p r^(p-1) (with one iteration it is tiny
     // everywhere inside the bailout ball); |z| and dr of the same iterate belong together.
-    if (!escaped) r = vectorLength(z);
+    if (!escaped) r = radiusFromSquare(dot(z, z));
     // r = 0 only at the origin's orbit (inside the set): a tiny r makes the DE strictly negative,
     // so the hit test DE < alpha * t holds even at t = 0 (an exact 0 would never stop the ray)
     r = max(r, real(1e-30));

@@ -27,7 +27,7 @@ def test_compute_passes_draw_the_fragment_image(ctx, scene, method, shadows, de)
     np.testing.assert_array_equal(compute.steps, fragment.steps)
 
 
-@pytest.mark.parametrize("power", [2.0, 3.0, 8.0, 16.0])
+@pytest.mark.parametrize("power", [2.0, 3.0, 5.0, 7.0, 8.0, 16.0])
 def test_trig_free_de_is_at_least_as_close_to_float64_as_the_trig_de(ctx, rng, power):
     """At random points around the bulb the trig-free DE's error against the float64 DE is float32
     rounding (relative 1e-5 at the 99th percentile), and no larger than the trig DE's."""
