@@ -31,7 +31,7 @@ from app.model.parameters import PARAMETERS
 from app.model.params import RenderParams, Scene, builtin_scenes, load_scene
 from app.output.images import check_writable
 from app.output.mesh_files import EdgeCheck, Pieces, encode_colours, whole_mesh, write_ply, write_stl
-from app.output.mesh_slabs import CHECKPOINT_LAYOUT, NUDGE, Grid, SlabStore, pieces  # noqa: F401 (importable here)
+from app.output.mesh_slabs import CHECKPOINT_LAYOUT, NUDGE, Grid, SlabStore, marching_workers, pieces  # noqa: F401 (importable here)
 from app.reference import de as bulb
 from app.reference import mandelbox
 
@@ -111,7 +111,7 @@ def extract_into(ctx, scene: Scene, grid: Grid, level: float, store: SlabStore, 
     if store.done == store.pairs:
         return
     with SlabSampler(ctx, scene, grid.origin, grid.step, grid.counts[0], grid.counts[1]) as sampler:
-        for k, v, f in pieces(sampler.slab, grid, level, store.done + 1, store.seam()):
+        for k, v, f in pieces(sampler.slab, grid, level, store.done + 1, store.seam(), marching_workers(grid)):
             store.save(k, v, f)
             if progress:
                 progress()

@@ -125,24 +125,89 @@ def empty_piece() -> tuple[np.ndarray, np.ndarray]:
     return np.zeros((0, 3), "f4"), np.zeros((0, 3), np.int32)
 
 
-def pieces(slabs, grid: Grid, level: float, start: int = 1, seam: Seam | None = None):
-    """(k, vertices, triangles) of each pair k >= start of the field that `slabs(k)` gives plane by plane
-    (float32 (nx, ny)), joined at `seam` (the one above pair start - 1; a new one for start 1)."""
+#: a slab of at least this many samples is marched in parallel (below it a process's start costs more)
+PARALLEL_SAMPLES = 256 * 256
+
+
+def marching_workers(grid: Grid) -> int:
+    """Processes for an export's marching cubes: one per CPU this process may use, on slabs of at least
+    PARALLEL_SAMPLES samples; else 1 (marched in this process)."""
+    import os
+
+    if grid.counts[0] * grid.counts[1] < PARALLEL_SAMPLES:
+        return 1
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    return max(1, cpus)
+
+
+def march_block(block: np.ndarray, level: float) -> tuple[np.ndarray, np.ndarray]:
+    """Marching cubes of one block of two slabs: (vertices in block coordinates, triangles)."""
     from skimage.measure import marching_cubes
 
+    v, f, _, _ = marching_cubes(block, level, method="lewiner", gradient_direction="descent")
+    return v, f
+
+
+def _blocks(slabs, grid: Grid, level: float, start: int):
+    """(k, the block of planes k-1 and k, prepared; None where the level does not cross it) for k >= start."""
     nz = grid.counts[2]
-    seam = seam or Seam()
     below = prepare(slabs(start - 1), level, grid.step, start - 1 == 0)
     for k in range(start, nz):
         above = prepare(slabs(k), level, grid.step, k == nz - 1)
         block = np.stack([below, above], axis=2)
         below = above
-        if not block.min() < level < block.max():
-            seam = Seam(seam.count)
-            yield (k, *empty_piece())
-            continue
-        v, f, _, _ = marching_cubes(block, level, method="lewiner", gradient_direction="descent")
-        yield (k, *seam.join(k, v, f))
+        yield k, (block if block.min() < level < block.max() else None)
+
+
+def pieces(slabs, grid: Grid, level: float, start: int = 1, seam: Seam | None = None, workers: int = 1):
+    """(k, vertices, triangles) of each pair k >= start of the field that `slabs(k)` gives plane by plane
+    (float32 (nx, ny)), joined at `seam` (the one above pair start - 1; a new one for start 1).
+
+    scikit-image's marching cubes holds the GIL, so with workers > 1 the blocks are marched by that many
+    processes (multiprocessing's forkserver: fresh interpreters, never forks of a process holding a GL
+    context), at most 2 x workers blocks in flight; the pieces are joined in order as they come back,
+    the same pieces as with one worker. `marching_workers` says how many an export uses."""
+    seam = seam or Seam()
+    if workers <= 1:
+        for k, block in _blocks(slabs, grid, level, start):
+            if block is None:
+                seam = Seam(seam.count)
+                yield (k, *empty_piece())
+            else:
+                yield (k, *seam.join(k, *march_block(block, level)))
+        return
+    import multiprocessing
+    from collections import deque
+    from concurrent.futures import ProcessPoolExecutor
+
+    pending = deque()
+    pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("forkserver"),
+                               initializer=_ignore_interrupts)
+
+    def drain(limit: int):
+        nonlocal seam
+        while len(pending) > limit:
+            k, future = pending.popleft()
+            if future is None:
+                seam = Seam(seam.count)
+                yield (k, *empty_piece())
+            else:
+                yield (k, *seam.join(k, *future.result()))
+
+    try:
+        for k, block in _blocks(slabs, grid, level, start):
+            pending.append((k, None if block is None else pool.submit(march_block, block, level)))
+            yield from drain(2 * workers)
+        yield from drain(0)
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _ignore_interrupts() -> None:
+    """A marching process leaves Ctrl-C to the export, which stops, keeps its checkpoint and says so."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 # -- the checkpoint --------------------------------------------------------------------------------

@@ -2,6 +2,8 @@
 the whole mesh byte for byte and read back as the same mesh; the edge check is trimesh's watertightness (and
 orientation) on closed and broken meshes; a checkpoint resumed at any pair gives the uninterrupted pieces."""
 
+import os
+
 import numpy as np
 import pytest
 import trimesh
@@ -148,3 +150,25 @@ def test_a_field_that_jumps_across_the_level_far_from_the_origin_still_joins():
     vertices = np.concatenate([grid.piece_world(k, v) for k, v, _ in pieces])
     assert len(vertices) > 0
     assert len(np.unique(vertices, axis=0)) == len(vertices)     # joined, and no two vertices in one place
+
+
+def test_marching_in_worker_processes_gives_the_same_pieces():
+    """pieces(workers=2) marches the blocks in other processes and joins them in order: the same
+    vertices and triangles, bit for bit, as marching them here, empty pairs included."""
+    grid = mesh_slabs.Grid((-1.3, -1.3, -1.3), 2.6 / 47, (48, 48, 48))
+    x = grid.origin[0] + grid.step * np.arange(48)
+    field = np.sqrt(x[:, None, None] ** 2 + x[None, :, None] ** 2 + x[None, None, :] ** 2).astype(np.float32)
+    field += 0.05 * np.sin(7 * x)[:, None, None].astype(np.float32)
+    one = list(mesh_slabs.pieces(lambda k: field[:, :, k], grid, 0.9))
+    two = list(mesh_slabs.pieces(lambda k: field[:, :, k], grid, 0.9, workers=2))
+    assert any(len(v) == 0 for _, v, _ in one) and any(len(v) for _, v, _ in one)
+    assert len(one) == len(two)
+    for (k1, v1, f1), (k2, v2, f2) in zip(one, two):
+        assert k1 == k2 and np.array_equal(v1, v2) and np.array_equal(f1, f2)
+
+
+def test_an_export_marches_in_parallel_only_on_slabs_worth_a_process():
+    small = mesh_slabs.Grid((0.0, 0.0, 0.0), 1.0, (64, 64, 64))
+    large = mesh_slabs.Grid((0.0, 0.0, 0.0), 1.0, (512, 512, 8))
+    assert mesh_slabs.marching_workers(small) == 1
+    assert mesh_slabs.marching_workers(large) == len(os.sched_getaffinity(0))
