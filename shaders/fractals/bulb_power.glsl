@@ -10,8 +10,9 @@
 //   (z + i rho)^2 = (z^2 - rho^2, 2 z rho)    and    ((x + i y) / rho)^2 = (x^2 - y^2, 2 x y) / rho^2.
 // For an even p the azimuth thus needs no square root, and rho's rounding enters the polar power
 // once (in 2 z rho) instead of being raised to the p-th power with the base; r^(p-1) for the
-// derivative is (r^2)^((p-1)/2), times r for an even p. docs/de-accuracy.md counts what each
-// rounding costs. Only +, *, / and square roots: it runs in double as it is (real: precision.glsl).
+// derivative is (r^2)^((p-1)/2), times r for an even p. docs/rendering/measurements.md ("The DE's
+// error in float") measures what each rounding costs. Only +, *, / and square roots: it runs in
+// double as it is (real: precision.glsl).
 // Requires: POWER_INTEGER (2..16), precision.glsl.
 
 real2 complexMul(real2 a, real2 b) {
