@@ -127,17 +127,22 @@ def empty_piece() -> tuple[np.ndarray, np.ndarray]:
 
 #: a slab of at least this many samples is marched in parallel (below it a process's start costs more)
 PARALLEL_SAMPLES = 256 * 256
+#: the fewest CPUs that march in parallel: with fewer the workers share them with the main process,
+#: which samples, joins and writes (docs/rendering/mesh.md)
+PARALLEL_CPUS = 4
 
 
-def marching_workers(grid: Grid) -> int:
-    """Processes for an export's marching cubes: one per CPU this process may use, on slabs of at least
-    PARALLEL_SAMPLES samples; else 1 (marched in this process)."""
+def marching_workers(grid: Grid, cpus: int | None = None) -> int:
+    """Processes for an export's marching cubes: one per CPU this process may use (`cpus`, default
+    the affinity's), on slabs of at least PARALLEL_SAMPLES samples with at least PARALLEL_CPUS CPUs;
+    else 1 (marched in this process)."""
     import os
 
-    if grid.counts[0] * grid.counts[1] < PARALLEL_SAMPLES:
+    if cpus is None:
+        cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    if grid.counts[0] * grid.counts[1] < PARALLEL_SAMPLES or cpus < PARALLEL_CPUS:
         return 1
-    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
-    return max(1, cpus)
+    return cpus
 
 
 def march_block(block: np.ndarray, level: float) -> tuple[np.ndarray, np.ndarray]:

@@ -167,8 +167,11 @@ def test_marching_in_worker_processes_gives_the_same_pieces():
         assert k1 == k2 and np.array_equal(v1, v2) and np.array_equal(f1, f2)
 
 
-def test_an_export_marches_in_parallel_only_on_slabs_worth_a_process():
+def test_an_export_marches_in_parallel_only_on_slabs_and_machines_worth_a_process():
     small = mesh_slabs.Grid((0.0, 0.0, 0.0), 1.0, (64, 64, 64))
     large = mesh_slabs.Grid((0.0, 0.0, 0.0), 1.0, (512, 512, 8))
-    assert mesh_slabs.marching_workers(small) == 1
-    assert mesh_slabs.marching_workers(large) == len(os.sched_getaffinity(0))
+    assert mesh_slabs.marching_workers(small, cpus=16) == 1
+    assert mesh_slabs.marching_workers(large, cpus=16) == 16
+    assert mesh_slabs.marching_workers(large, cpus=mesh_slabs.PARALLEL_CPUS - 1) == 1
+    cpus = len(os.sched_getaffinity(0))
+    assert mesh_slabs.marching_workers(large) == (cpus if cpus >= mesh_slabs.PARALLEL_CPUS else 1)
