@@ -61,11 +61,13 @@ def reference_de(pos, power: float, iterations: int) -> np.ndarray:
 
 
 def reference_march(eye, dirs, power: float, iterations: int, alpha: float,
-                    max_steps: int = REFERENCE_MAX_STEPS, t_end=None) -> tuple[np.ndarray, np.ndarray]:
+                    max_steps: int = REFERENCE_MAX_STEPS, t_end=None, visit=None) -> tuple[np.ndarray, np.ndarray]:
     """March rays from `eye` (one point, or one per ray) along unit `dirs` (..., 3) until t passes
     `t_end` (one for all rays or one per ray; by default where no ray from the eye can hit any more,
     4 (|eye| + 4)). Returns (depth, decided): depth = t of the hit, +inf on a miss; decided = False
-    where the ray ran out of max_steps."""
+    where the ray ran out of max_steps. `visit(rays, t, d)`, if given, sees every DE evaluation of a
+    step before its hit test: the flat indices of the rays still marching, their t and their DE
+    (app/reference/shadow_reuse.py records the steps with it)."""
     dirs = np.asarray(dirs, np.float64)
     shape = dirs.shape[:-1]
     dirs = dirs.reshape(-1, 3)
@@ -83,6 +85,8 @@ def reference_march(eye, dirs, power: float, iterations: int, alpha: float,
             break
         p = origins[idx] + t[idx, None] * dirs[idx]
         d = reference_de(p, power, iterations)
+        if visit is not None:
+            visit(idx, t[idx], d)
         hit = (d < alpha * t[idx]) | (d <= 0.0)
         depth[idx[hit]] = t[idx[hit]]
         active[idx[hit]] = False
