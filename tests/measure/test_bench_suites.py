@@ -60,10 +60,12 @@ def test_a_suite_run_writes_a_folder_a_manifest_and_an_archive(tmp_path, capsys,
     names = {m.name for m in SUITES["counts"].measurements}
     assert set(manifest["files"]) == {f"{n}{s}" for n in names for s in (".json", ".md")} | {"targets.md"}
     assert sorted(p.name for p in out.iterdir()) == sorted([*manifest["files"], "manifest.json"])
-    for name in names:
-        data = json.loads((out / f"{name}.json").read_text())
+    for m in SUITES["counts"].measurements:
+        data = json.loads((out / f"{m.name}.json").read_text())
         assert data["complete"] and data["size"] == [16, 12] and data["gpu"]["renderer"] == manifest["gpu"]
-        assert all(r["de_per_pixel"]["total"] > 0 for r in data["rows"])
+        counted = "de_per_pixel" if m.kind == "counts" else "shadow_de_per_pixel"
+        assert data["rows"] and all((r[counted]["total"] if m.kind == "counts" else r[counted]) > 0
+                                    for r in data["rows"])
     assert [r["status"] for r in manifest["measurements"]] == ["complete"] * len(names)
     with tarfile.open(pack) as tar:
         assert sorted(tar.getnames()) == sorted([out.name] + [f"{out.name}/{p.name}" for p in out.iterdir()])

@@ -127,3 +127,20 @@ def test_targets_name_their_suite_measurement_and_metric():
     for t in TARGETS:
         assert t.measurement in {m.name for m in SUITES[t.suite].measurements}, t
         assert t.metric in targets.METRICS and t.comparison in ("<=", ">=") and t.bound > 0, t
+
+
+def test_the_shadow_reuse_floor_is_read_at_half_a_footprint_and_the_frame_sizes(tmp_path):
+    """The flight target reads floor k=0.5 of the rows at the three frame sizes, never the sample's own
+    size (whose larger footprint is no frame's), and reports the worst."""
+    floors = {"front": 0.01, "broccolis": 0.002, "cave": 0.0, "back": 0.05}
+    rows = [{"scene": s, "look": DEFAULT_LOOK, "method": "accel3", "footprint": size,
+             "floor": {"0.25": 0.0, "0.5": f * (2.0 if size == "960x960" else 1.0), "1": 0.9}}
+            for s, f in floors.items() for size in ("960x960", "1920x1080", "3840x2160")]
+    rows += [{"scene": s, "look": DEFAULT_LOOK, "method": "accel3", "footprint": "192x108",
+              "floor": {"0.25": 0.5, "0.5": 0.6, "1": 0.7}} for s in floors]
+    write(tmp_path, "shadow-reuse", {"rows": rows})
+    t = target("reuse_floor", "shadow-reuse")
+    assert line_of(check(tmp_path), t) == ("worst: 0.100 x plain shadow rays' DE (floor) (back, 960x960)", "met")
+    rows[3 * 3]["floor"]["0.5"] = 0.5          # back at 960 x 960 over the bound
+    write(tmp_path, "shadow-reuse", {"rows": rows})
+    assert line_of(check(tmp_path), t)[1] == f"missed by {0.5 / 0.2:.2f}x"

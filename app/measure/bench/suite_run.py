@@ -20,7 +20,7 @@ import traceback
 from dataclasses import dataclass
 from pathlib import Path
 
-from app.measure.bench import antialias, counts, flight, lockstep, outputs, probes
+from app.measure.bench import antialias, counts, flight, lockstep, outputs, probes, shadow_reuse
 from app.measure.bench.flags import DEFAULT_SCENES, add_arguments
 from app.measure.bench.plan import plan
 from app.measure.bench.plan_run import measure_plan
@@ -41,6 +41,7 @@ KINDS = {
     "render": (outputs.measure_render, outputs.render_markdown),
     "mesh": (outputs.measure_mesh, outputs.mesh_markdown),
     "antialias": (antialias.measure_antialias, antialias.antialias_markdown),
+    "shadow_reuse": (shadow_reuse.measure_shadow_reuse, shadow_reuse.shadow_reuse_markdown),
 }
 BENCH_KINDS = ("table", "sweep")
 

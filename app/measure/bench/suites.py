@@ -36,7 +36,9 @@ class Measurement:
     scene's parameters, its DE kinds `de`, size = the probe's invocations (width x height), frames =
     dispatches; de_accuracy: the first scene; flight: scenes, size, frames per scene; animate: size,
     frames of the flight; render: scenes, size, samples, looks (none: render's default); antialias:
-    scenes, size, the first look; mesh: scenes, resolution. `needs_gpu`: False for a count or an image's error, the same on any
+    scenes, size, the first look; mesh: scenes, resolution; shadow_reuse: scenes, methods, looks, size
+    (the render whose hit points sample each view), footprints (the frame sizes whose pixel footprints
+    it models, beside the sample's own). `needs_gpu`: False for a count or an image's error, the same on any
     GPU (llvmpipe measures it), which the `gpu` suite leaves out."""
     name: str
     what: str
@@ -58,6 +60,7 @@ class Measurement:
     needs_gpu: bool = True
     options: tuple[str, ...] = field(default=())
     resolution: int = 0
+    footprints: tuple[tuple[int, int], ...] = ()
 
     def with_overrides(self, size: tuple[int, int] | None = None, frames: int | None = None,
                        resolution: int | None = None) -> "Measurement":
@@ -162,6 +165,13 @@ COUNTS_960 = Measurement(
 COUNTS_4K = Measurement(
     "counts-4k", "DE evaluations and iterations per pixel per pass at 3840 x 2160: accel3, shadows off and on, "
     "default look", kind="counts", methods=("accel3",), size=FOUR_K, looks=(DEFAULT_LOOK,), cap_s=900, needs_gpu=False)
+SHADOW_REUSE = Measurement(
+    "shadow-reuse", "how far certified reuse of light 1's shadow visibility (across the frames of a flight with the "
+    "light fixed, or from neighbouring points) can go: the least share of the plain shadow rays' DE evaluations it "
+    "still pays, in the float64 model from the hit points of a 192 x 108 render, at the pixel footprints of "
+    "960 x 960, 1920 x 1080 and 3840 x 2160; accel3, default look", kind="shadow_reuse", methods=("accel3",),
+    size=(192, 108), shadows="on", looks=(DEFAULT_LOOK,), footprints=((960, 960), (1920, 1080), FOUR_K),
+    cap_s=600, needs_gpu=False)
 SWEEP = Measurement(
     "sweep", "time against error (FLIP with the AO divided out) over alpha, max steps and iterations for classic "
     "and accel3, front and cave at 960 x 960, shadows on, thesis look: the Pareto front, and whether the "
@@ -198,8 +208,8 @@ SUITES = {s.name: s for s in (
     Suite("ceiling", "the DE-throughput probe and one evaluation's latency, and the DE's error against float64",
           (CEILING, DE_ACCURACY)),
     Suite("lockstep", "DE evaluations per pass in lockstep (warps of 32) and each pass's floor", (LOCKSTEP,)),
-    Suite("counts", "DE evaluations and iterations per pixel per pass at 960 x 960 and 3840 x 2160 (counts: "
-                    "llvmpipe measures them)", (COUNTS_960, COUNTS_4K)),
+    Suite("counts", "DE evaluations and iterations per pixel per pass at 960 x 960 and 3840 x 2160, and the floor "
+                    "of certified shadow reuse (counts: llvmpipe measures them)", (COUNTS_960, COUNTS_4K, SHADOW_REUSE)),
     Suite("sweep", "time against error over alpha, steps and iterations, with the Pareto front", (SWEEP,)),
     Suite("headline", "the README's performance table: 4K with shadows, four scenes, classic and accel3, default "
                       "and thesis look, and the ceiling", (TABLE_4K, CEILING)),

@@ -132,6 +132,8 @@ METRICS = {
     "flip_vs_classic": (_flip_vs_classic, "FLIP", ".4f", 1.0),
     "ceiling_fraction": (_ceiling_fraction, "% of the ceiling", ".0f", 100.0),
     "shadow_de_vs_plain": (lambda data, row: row.get("shadow_de_vs_plain"), "x plain shadow rays' DE/px", ".2f", 1.0),
+    "reuse_floor": (lambda data, row: (row.get("floor") or {}).get(REUSE_K), "x plain shadow rays' DE (floor)",
+                    ".3f", 1.0),
     "ceiling_iterations": (_ceiling_iterations, "G iterations/s", ".1f", 1e-9),
     "de_p99": (lambda data, row: row.get("p99"), "p99 relative error", ".1e", 1.0),
     "fps": (lambda data, row: row.get("fps") if row.get("frames") else None, "fps", ".1f", 1.0),
@@ -145,6 +147,9 @@ ISSUE_26 = "issue 26"
 ISSUE_25 = "issue 25"
 ISSUE_10 = "issue 10"
 ISSUE_27 = "issue 27"
+#: the shadow-reuse floor the flight target reads: delta = half a pixel footprint, about the distance
+#: from a hit point to the nearest of the previous frame's (app/measure/bench/shadow_reuse.py)
+REUSE_K = "0.5"
 CEILING_WHEN_SET = 163e9   # the probe's saturated iterations per second on an H100 when issue 26 was filed
 
 _SHIPPED_4K = (("scene", SCENES), ("method", "accel3"), ("look", DEFAULT_LOOK), ("shadow_rays", SHIPPED_SHADOW_RAYS))
@@ -166,6 +171,12 @@ TARGETS = (
            "shadow rays, 0.5x plain shadow rays', single frame, accel3, default look, every scene", ISSUE_26,
            (("scene", SCENES), ("method", "accel3"), ("look", DEFAULT_LOOK), ("shadows", True),
             ("shadow_rays", SHIPPED_SHADOW_RAYS))),
+    Target("counts", "shadow-reuse", "reuse_floor", 0.2, "<=", "shadow DE evaluations per frame in a flight with "
+           "the light fixed, 0.2x plain shadow rays': the floor of any certified reuse of cached rays half a pixel "
+           "footprint away (met: not ruled out; missed: out of reach), accel3, default look, every scene, at the "
+           "footprints of 960 x 960, 1920 x 1080 and 3840 x 2160", ISSUE_26,
+           (("scene", SCENES), ("method", "accel3"), ("look", DEFAULT_LOOK),
+            ("footprint", ("960x960", "1920x1080", "3840x2160")))),
     Target("table-960", "defaults-960", "flip_vs_classic", 0.01, "<=", "accel3 against classic at the shipped "
            "defaults (default look, shadows on): FLIP in every scene", ISSUE_26,
            (("scene", SCENES), ("method", "accel3"), ("look", DEFAULT_LOOK))),
