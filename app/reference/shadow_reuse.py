@@ -16,6 +16,11 @@ clear, so p must evaluate the DE there. With the cached steps standing for p's o
 march is p's march moved by delta), `paid_evaluations` counts the fewest own evaluations that leave
 no such point. Blocked rays cost nothing (a scheme may call a pixel blocked without proof), so
 `reuse_floor` is the lit rays' paid evaluations over all rays' evaluations.
+
+With soft shadows (shaders/soft_shadow.glsl) a lit ray's value is the smallest penumbra term
+k d / s over its steps, and a cached step gives p's term there only to within k delta / s (the DE
+at p's point is d_i +- delta). A step whose term may be the smallest (k (d_i - delta) / s_i < 1) and
+is known no better than PENUMBRA_TOLERANCE needs p's own evaluation there, whatever the balls cover.
 """
 
 from __future__ import annotations
@@ -29,6 +34,9 @@ from app.reference.march import reference_march
 
 #: the near field of a shadow ray: its evaluations at s below this (issue 26's measure)
 NEAR_FIELD = 0.03
+#: how well a soft shadow's penumbra term must be known: 1/255 of the light after the smoothstep
+#: (slope at most 1.5) that shaders/soft_shadow.glsl applies to it
+PENUMBRA_TOLERANCE = 1.0 / (255.0 * 1.5)
 
 
 @dataclass(frozen=True)
@@ -81,26 +89,37 @@ def shadow_steps(origins, dirs, ends, power: float, iterations: int, shadow_alph
     return ShadowSteps(s, de, np.isfinite(depth), decided)
 
 
-def paid_evaluations(s, de, delta) -> np.ndarray:
+def penumbra_bound(s, de, delta, k: float, tolerance: float = PENUMBRA_TOLERANCE) -> np.ndarray:
+    """Steps (as s and de, with delta broadcast to them) where p needs its own evaluation for a soft
+    shadow's penumbra: its term k d / s may be the ray's smallest (k (d - delta) / s < 1) and a
+    cached step knows it only to within k delta / s, more than `tolerance`."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return (np.isfinite(de) & (s > 0.0) & (k * (de - delta) < s) & (k * delta > tolerance * s))
+
+
+def paid_evaluations(s, de, delta, penumbra_k: float | None = None) -> np.ndarray:
     """Per ray (rows of s and de, NaN past the last step), the fewest evaluations p must make itself so
     that open balls cover its ray from the origin up to its last step, [0, s_last), where each step i of the march
     either is taken over from a cached ray within `delta` (a scalar, one per ray (N,) or one per step
     (N, S)): the interval (s_i - r_i, s_i + r_i) of p's ray with r_i = d_i - delta_i, free; or is p's
     own: r_i = d_i, for one evaluation. Greedy, which is optimal: from the covered stretch [0, f) the
     free intervals that start in it extend it as far as they reach; where none does, p pays for the
-    step whose own interval starts in it and reaches furthest, and the free ones go on from there."""
+    step whose own interval starts in it and reaches furthest, and the free ones go on from there.
+    With `penumbra_k` (soft shadows of that k) the steps `penumbra_bound` names are p's own, paid
+    for and covering their full balls, before the cover."""
     s = np.asarray(s, np.float64)
     de = np.asarray(de, np.float64)
     delta = np.asarray(delta, np.float64)
     delta = np.broadcast_to(delta[:, None] if delta.ndim == 1 else delta, de.shape)
     here = np.isfinite(de)
+    forced = penumbra_bound(s, de, delta, penumbra_k) if penumbra_k is not None else np.zeros(de.shape, bool)
     with np.errstate(invalid="ignore"):
-        shrunk = np.where(here & (de > delta), de - delta, np.nan)
+        shrunk = np.where(forced, de, np.where(here & (de > delta), de - delta, np.nan))
     free_start, free_end = s - shrunk, s + shrunk             # NaN where empty or past the last step
     own_start, own_end = s - de, s + de
     last = np.where(here, s, -np.inf).max(axis=1, initial=-np.inf)
     f = np.zeros(len(de))
-    paid = np.zeros(len(de), int)
+    paid = forced.sum(axis=1)
     open_ = last >= 0.0                                         # rays with steps still to cover
     while open_.any():
         while True:                                             # free intervals as far as they reach
@@ -117,14 +136,14 @@ def paid_evaluations(s, de, delta) -> np.ndarray:
     return paid
 
 
-def reuse_floor(steps: ShadowSteps, delta) -> float:
-    """The lit rays' paid evaluations (`paid_evaluations`) over all rays' evaluations: the least
-    share of the plain shadow rays' DE work that a certified reuse scheme with cached rays within
-    `delta` still pays (a blocked ray free)."""
+def reuse_floor(steps: ShadowSteps, delta, penumbra_k: float | None = None) -> float:
+    """The lit rays' paid evaluations (`paid_evaluations`, soft shadows of k = penumbra_k if given) over
+    all rays' evaluations: the least share of the plain shadow rays' DE work that a certified reuse
+    scheme with cached rays within `delta` still pays (a blocked ray free)."""
     total = int(steps.evaluations.sum())
     if total == 0:
         return 0.0
-    paid = paid_evaluations(steps.s, steps.de, delta)
+    paid = paid_evaluations(steps.s, steps.de, delta, penumbra_k)
     return float(paid[~steps.blocked].sum()) / total
 
 

@@ -11,8 +11,8 @@ from app.model import camera as cam
 from app.model.params import load_scene
 from app.reference.march import reference_frame
 from app.reference.shadow import shading_normals
-from app.reference.shadow_reuse import (ShadowSteps, near_field_share, paid_evaluations, renderer_shadow_rays,
-                                        reuse_floor, shadow_steps)
+from app.reference.shadow_reuse import (PENUMBRA_TOLERANCE, ShadowSteps, near_field_share, paid_evaluations,
+                                        penumbra_bound, renderer_shadow_rays, reuse_floor, shadow_steps)
 
 
 def chain(de):
@@ -38,6 +38,23 @@ def test_a_hand_made_chain_pays_exactly_its_uncovered_steps():
     # one delta per step: only step 1's shrunk ball empties
     per_step = np.array([[0.001, 0.02, 0.001, 0.001, 0.001, 0.001]])
     assert paid_evaluations(s, de, per_step).tolist() == [1]
+
+
+def test_a_soft_shadow_pays_the_steps_whose_penumbra_term_the_cache_cannot_give():
+    """k = 8, delta 1e-4: a step's term k d / s may be the smallest where k (d - delta) < s and is known
+    to k delta / s; with s = 0.1 that is 8e-3, over the tolerance (2.6e-3), with s = 1 it is under it. So
+    of the steps (s, d) = (0.1, 0.005) (term 0.4), (0.1, 0.02) (term 1.6: never the smallest) and
+    (1, 0.05) (term 0.4, known to 8e-4) only the first is p's own; a hard shadow pays none of them."""
+    s = np.array([[0.1, 0.1, 1.0]])
+    de = np.array([[0.005, 0.02, 0.05]])
+    assert penumbra_bound(s, de, 1e-4, 8.0).tolist() == [[True, False, False]]
+    assert 8.0 * 1e-4 / 1.0 < PENUMBRA_TOLERANCE < 8.0 * 1e-4 / 0.1
+    # on a chain (s = 0, 0.01, 0.015, 0.019) with k = 1.5 the three steps past the origin may set the
+    # term and are known only to about 1e-2: p evaluates them (their full balls then cover the ray)
+    sc, dc = chain([[0.01, 0.005, 0.004, 0.005, np.nan]])
+    assert paid_evaluations(sc, dc, 1e-4).tolist() == [0]
+    assert paid_evaluations(sc, dc, 1e-4, penumbra_k=1.5).tolist() == [3]
+    assert paid_evaluations(sc, dc, 1e-4, penumbra_k=1e-3).tolist() == [0]   # terms known to 1e-5
 
 
 def covers(s, de, delta, own, grid):

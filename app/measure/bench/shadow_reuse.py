@@ -9,7 +9,9 @@ the steps' term). They sample the view; each frame size in `footprints` (the sam
 first) then sets the pixel angle: the shading normals (app/reference/shadow.py) and the footprint
 t x pixel angle are that size's, and the renderer's shadow rays from the lit-facing points are
 marched at that size. A row gives the plain rays' evaluations per lit-facing pixel, the share of
-them at s < 0.03, the floor at delta = k x footprint for k in K, and the floor at a measured delta:
+them at s < 0.03, the floor at delta = k x footprint for k in K (with the look's soft shadows, its
+penumbra term known to 1/255 of the light; the hard shadow's floor beside it), and the floor at a
+measured delta:
 the rays of the same view sampled half a pixel (of that size) off in x and y, the four around each
 pixel, the previous frame of a flight at the worst subpixel offset; delta is the distance from p's
 ray to the nearest of their rays (origins apart plus s times the directions apart). At the sample's
@@ -126,6 +128,8 @@ def _row(renderer, dark, frame, shaded, size) -> dict:
     steps = shadow_steps(origins, dirs, ends, p.power, p.iterations, p.shadow_alpha,
                          shadow_step_factor(precision) * p.steps)
     footprint = t * pixel_angle
+    look = scene.look
+    penumbra_k = look.penumbra if look is not None and look.soft_shadows else None
     offset, turn = _nearest_neighbour(renderer, dark, shaded, facing, origins, dirs, size, pixel_angle)
     evaluations = int(steps.evaluations.sum())
     lit_facing = len(origins)
@@ -137,11 +141,14 @@ def _row(renderer, dark, frame, shaded, size) -> dict:
             "shadow_de_per_lit_facing": evaluations / lit_facing if lit_facing else 0.0,
             "shadow_de_per_pixel": evaluations / (scene.width * scene.height),
             "near_field_share": near_field_share(steps),
-            "floor": {f"{k:g}": reuse_floor(steps, k * footprint) for k in K},
+            "penumbra_k": penumbra_k,
+            "floor": {f"{k:g}": reuse_floor(steps, k * footprint, penumbra_k) for k in K},
+            "floor_hard": {f"{k:g}": reuse_floor(steps, k * footprint) for k in K},
             "nearest_origin_footprints": _median(offset / footprint),
             "no_neighbour_pct": 100.0 * float(np.mean(~np.isfinite(offset))) if lit_facing else 0.0,
             "floor_nearest": reuse_floor(steps, np.where(np.isfinite(offset)[:, None],
-                                                         offset[:, None] + steps.s * turn[:, None], np.inf))}
+                                                         offset[:, None] + steps.s * turn[:, None], np.inf),
+                                         penumbra_k)}
 
 
 def _nearest_neighbour(renderer, dark, shaded, facing, origins, dirs, size, pixel_angle):
@@ -176,15 +183,17 @@ def shadow_reuse_markdown(out: dict) -> str:
     lines = [f"Light 1's plain shadow rays in the float64 model, from the hit points of a {size} render "
              f"({out.get('device')}), at the pixel footprint of each frame size; floor: the least share of their DE "
              "evaluations that a certified reuse of cached rays within delta still pays (blocked rays free), "
-             "delta = k x footprint, and delta measured to the nearest ray half a pixel off "
-             "(docs/rendering/shadows.md, \"What reuse can save\")", "",
+             "delta = k x footprint, and delta measured to the nearest ray half a pixel off; with the look's soft "
+             "shadows the penumbra term known to 1/255 of the light (docs/rendering/shadows.md, \"What reuse can "
+             "save\"); hard: the same rays' floor for a hard shadow", "",
              "| scene | look | method | footprint of | lit-facing px | shadow DE / lit-facing px | s < 0.03 | "
-             + " | ".join(f"floor k={k}" for k in ks) + " | nearest ray (footprints) | floor there |",
-             "|---" * (9 + len(ks)) + "|"]
+             + " | ".join(f"floor k={k}" for k in ks) + " | hard, k=0.5 | nearest ray (footprints) | floor there |",
+             "|---" * (10 + len(ks)) + "|"]
     for r in rows:
         lines.append(f"| {r['scene']} | {r['look']} | {r['method']} | {r['footprint']} | {r['lit_facing']} | "
                      f"{r['shadow_de_per_lit_facing']:.2f} | {100.0 * r['near_field_share']:.1f} % | "
                      + " | ".join(f"{r['floor'][k]:.4f}" for k in ks)
+                     + f" | {fnum((r.get('floor_hard') or {}).get('0.5'), '.4f', '-')}"
                      + f" | {fnum(r.get('nearest_origin_footprints'), '.2f', '-')} | {r['floor_nearest']:.4f} |")
     checks = [r for r in rows if "gpu_shadow_de_per_pixel" in r]
     if checks:

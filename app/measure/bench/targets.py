@@ -173,7 +173,8 @@ TARGETS = (
             ("shadow_rays", SHIPPED_SHADOW_RAYS))),
     Target("counts", "shadow-reuse", "reuse_floor", 0.2, "<=", "shadow DE evaluations per frame in a flight with "
            "the light fixed, 0.2x plain shadow rays': the floor of any certified reuse of cached rays half a pixel "
-           "footprint away (met: not ruled out; missed: out of reach), accel3, default look, every scene, at the "
+           "footprint away, the default look's penumbra known to 1/255 (met: not ruled out; missed: out of reach), "
+           "accel3, default look, every scene, at the "
            "footprints of 960 x 960, 1920 x 1080 and 3840 x 2160", ISSUE_26,
            (("scene", SCENES), ("method", "accel3"), ("look", DEFAULT_LOOK),
             ("footprint", ("960x960", "1920x1080", "3840x2160")))),
