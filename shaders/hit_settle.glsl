@@ -8,9 +8,8 @@
 // A hit with no bracket (its march's first evaluation hit) is left where it is.
 // Requires: fractal.glsl, march.glsl. Origin and d are real, t rayReal (precision.glsl), as in march().
 
-#ifndef HIT_SETTLE_STEPS
-#define HIT_SETTLE_STEPS 1
-#endif
+// 1: at 320 x 320 (front, broccolis, cave) 2 and 3 steps moved accel-vs-classic FLIP by under 0.001
+const int HIT_SETTLE_STEPS = 1;
 
 // t0, d0: the last evaluated point outside the shell (t0 < 0: none); t, d: the hit on entry, the
 // settled point on return.
