@@ -24,10 +24,3 @@ uniform int uBlocksPerRow;   // ceil(image width / ACCELERATION_BLOCK_SIZE)
 
 // Figure 5.2: ring index by squared offset dx^2 + dy^2 from the block's centre (0..8).
 const int RING_OF_SQUARED_OFFSET[9] = int[9](0, 1, 2, -1, 3, 4, -1, -1, 5);
-
-// ridingSteps' unit: 1 step, or with HIT_SETTLE 1/RIDING_STEP_UNIT of a step (a ring's continuous count)
-#ifdef HIT_SETTLE
-#define RIDING_STEP_UNIT 1024
-#else
-#define RIDING_STEP_UNIT 1
-#endif

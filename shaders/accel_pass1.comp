@@ -65,14 +65,6 @@ void main() {
         float tPrev = 0.0, rRidePrev = 0.0;
         int steps = 0;
         bool stopped = false;   // hit, or left the hit region: not out of steps
-#ifdef HIT_SETTLE
-        float ring0T = 0.0;
-        uint ring0Steps = 0u;
-        float rPrev = 1.0;
-        float ringLambda[ACCELERATION_RAY_COUNT];
-        int ringSetAt[ACCELERATION_RAY_COUNT];
-        for (int q = 0; q < ACCELERATION_RAY_COUNT; q++) { ringLambda[q] = 0.0; ringSetAt[q] = -1; }
-#endif
 #ifdef EXHAUSTED_BEST
         float bestT = -1.0, bestRatio = 3.0e38;   // as exhausted_best.glsl, for ring 0
 #endif
@@ -80,28 +72,10 @@ void main() {
             real rReal = DE(uEye + t * dir);
             float r = float(rReal);
             steps++;
-#ifdef HIT_SETTLE
-            // the rings that started on the last step: their charge with this step's DE
-            for (int q = 1; q < ACCELERATION_RAY_COUNT; q++) {
-                if (ringSetAt[q] == steps - 1 && steps > 1) {
-                    float phi = stepFraction(ringLambda[q], r / rPrev - 1.0);
-                    rec.ridingSteps[q] = uint((steps - 1) * RIDING_STEP_UNIT) - uint((1.0 - phi) * float(RIDING_STEP_UNIT) + 0.5);
-                }
-            }
-            rPrev = r;
-#endif
             // ring 0 (the primary ray): the state before this evaluation, so that pass 2
-            // repeats it and ends exactly where `classic` ends; with HIT_SETTLE the state before
-            // the one before, so that pass 2 has the hit's bracket (hit_settle.glsl) as classic has
-#ifdef HIT_SETTLE
-            rec.ridingDistance[0] = ring0T;
-            rec.ridingSteps[0] = ring0Steps * uint(RIDING_STEP_UNIT);
-            ring0T = float(t);
-            ring0Steps = uint(steps - 1);
-#else
+            // repeats it and ends exactly where `classic` ends
             rec.ridingDistance[0] = float(t);
             rec.ridingSteps[0] = uint(steps - 1);
-#endif
             // inside the set (DE <= 0) there is no ball to ride in: the other rings keep what
             // they have (farExit would square a negative radius into a positive one)
             if (r <= 0.0) { stopped = true; break; }
@@ -119,17 +93,7 @@ void main() {
                 float s = farExit(float(t), rRide, sinTheta[q], cosTheta[q]);
                 if (s > rec.ridingDistance[q]) {
                     rec.ridingDistance[q] = s;
-#ifdef HIT_SETTLE
-                    // the ring starts short of the primary's next point t + r: its count is charged
-                    // as the primary's continuous count at s, steps - 1 + (s - t) / r (RIDING_STEP_UNIT ths)
-                    // (linear here; the next evaluation makes it stepFraction's, below)
-                    float lambda = clamp((s - float(t)) / r, 0.0, 1.0);
-                    ringLambda[q] = lambda;
-                    ringSetAt[q] = steps;
-                    rec.ridingSteps[q] = uint(steps * RIDING_STEP_UNIT) - uint((1.0 - lambda) * float(RIDING_STEP_UNIT) + 0.5);
-#else
                     rec.ridingSteps[q] = uint(steps);
-#endif
                 }
             }
             if (isHit(rReal, uAlpha, t)) { stopped = true; break; }
@@ -147,7 +111,7 @@ void main() {
         // same candidate of the same march
         if (!stopped && bestT >= 0.0 && ridable && t <= tOutRide) {
             rec.ridingDistance[0] = bestT;
-            rec.ridingSteps[0] = uint(EXHAUSTED_CANDIDATE_STEPS(uMaxSteps) * RIDING_STEP_UNIT);
+            rec.ridingSteps[0] = uint(EXHAUSTED_CANDIDATE_STEPS(uMaxSteps));
         }
 #endif
     }

@@ -1,6 +1,6 @@
 // The ambient-occlusion term of pass 3, chosen at compile time (app/model/shading.py): AO_STEPS
 // (Eq. 5.1, the thesis look), AO_DE or AO_NONE. Provides: float ambientOcclusion(real3 p, vec3 normal,
-// float t, float steps). Requires: fractal.glsl, march.glsl.
+// float t, int steps). Requires: fractal.glsl, march.glsl.
 
 #if defined(AO_DE)
 #include "ao_de.glsl"

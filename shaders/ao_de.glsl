@@ -5,7 +5,7 @@
 // The samples reach AO_REACH x t: a fixed fraction of the view distance, so the term looks the same
 // at any resolution and follows a close-up's finer detail. Cost: AO_SAMPLES DE evaluations per hit
 // pixel. docs/ao.md derives it and gives how the constants were chosen.
-// Provides: float ambientOcclusion(real3 p, vec3 normal, float t, float steps) (p real: precision.glsl;
+// Provides: float ambientOcclusion(real3 p, vec3 normal, float t, int steps) (p real: precision.glsl;
 // the samples are DEs at real points, the term float). Requires: fractal.glsl.
 
 const int   AO_SAMPLES = 5;
@@ -15,7 +15,7 @@ const float AO_FALLOFF = 0.7;     // weight of each sample relative to the one b
 // distance near the set; 0.5 keeps the mean brightness of hits within ~3 % of Eq. 5.1's (docs/ao.md)
 const float AO_OPEN_RATIO = 0.5;
 
-float ambientOcclusion(real3 p, vec3 normal, float t, float steps) {
+float ambientOcclusion(real3 p, vec3 normal, float t, int steps) {
     float occlusion = 0.0, weight = 1.0, total = 0.0;
     for (int i = 1; i <= AO_SAMPLES; i++) {
         float h = AO_REACH * t * float(i) / float(AO_SAMPLES);

@@ -18,9 +18,8 @@
 // running out count only inside the ray's hit region (hitRegionRadius): beyond it no point can pass
 // the hit test, and DISABLE_BOUNDING_SKIP's farther tEnd then leaves the image as it is. Pass 1's
 // candidate (steps = EXHAUSTED_CANDIDATE_STEPS) is shown where it is, with one evaluation for its DE.
-// hooks, h: further hooks of the march (march_pixel.glsl's MARCH_BRACKET), their state in h.
-bool marchBestCandidate(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps, int hooks,
-                        inout MarchHooks h, inout rayReal t, inout int steps, out real d) {
+bool marchBestCandidate(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps,
+                        inout rayReal t, inout int steps, out real d) {
     if (steps == EXHAUSTED_CANDIDATE_STEPS(maxSteps)) {
         steps = maxSteps;
         d = DE(origin + t * dir);
@@ -29,8 +28,9 @@ bool marchBestCandidate(real3 origin, vec3 dir, float tEnd, float alpha, int max
     float tRegionIn, tRegionEnd;
     vec3 o = vec3(origin);
     if (!ballInterval(o, dir, hitRegionRadius(o, alpha), tRegionIn, tRegionEnd)) tRegionEnd = -1.0;
+    MarchHooks h = NO_HOOKS;
     h.candidateEnd = tRegionEnd;
-    if (sphereTrace(origin, dir, tEnd, alpha, maxSteps, hooks | MARCH_CANDIDATE, h, t, steps, d)) return true;
+    if (sphereTrace(origin, dir, tEnd, alpha, maxSteps, MARCH_CANDIDATE, h, t, steps, d)) return true;
     // left (t past tEnd), no candidate, or out of steps beyond the region: a miss
     if (t > tEnd || h.bestT < 0.0 || t > tRegionEnd) return false;
     t = h.bestT;

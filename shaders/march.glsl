@@ -67,7 +67,6 @@ const int MARCH_PLAIN = 0;
 const int MARCH_CANDIDATE = 1;   // the best candidate: the evaluated point of smallest DE / t
 const int MARCH_PENUMBRA = 2;    // the soft shadow's darkest penumbra term k DE / t
 const int MARCH_SKIPS = 4;       // jumps over parts of the ray known clear (the shadow bundles)
-const int MARCH_BRACKET = 8;     // the last evaluated point that was no hit (the hit's bracket)
 
 struct MarchHooks {
     float candidateEnd;   // MARCH_CANDIDATE: candidates count in (0, candidateEnd] only
@@ -79,23 +78,9 @@ struct MarchHooks {
     vec2 skipStart;       // MARCH_SKIPS: the parts [skipStart[i], skipStop[i]) of the ray are clear
     vec2 skipStop;
     vec2 skipRatio;       //   the smallest DE / t within each part (for the penumbra)
-    rayReal lastT;        // MARCH_BRACKET: the last evaluated point that was no hit (-1: none yet)
-    real lastD;           //   its DE
 };
 const MarchHooks NO_HOOKS = MarchHooks(-1.0, 3.0e38, rayReal(-1.0), real(0.0), 0.0, 1.0,
-                                       vec2(0.0), vec2(0.0), vec2(1e30), rayReal(-1.0), real(0.0));
-
-// The march's continuous step count within one step, from a point t0 of DE d0 to the next, t0 + d0, of
-// DE d1: the fraction of that step at t0 + lambda d0. With the DE affine along the step, d(t0 + lambda
-// d0) = d0 (1 + g lambda), g = d1 / d0 - 1, the step map t -> t + d(t) is affine, and its continuous
-// count (Abel's equation N(t + d(t)) = N(t) + 1) is log(1 + g lambda) / log(1 + g): lambda where g -> 0
-// (far from the surface), geometric where the DE shrinks by a constant factor per step (near it).
-float stepFraction(float lambda, float g) {
-    lambda = clamp(lambda, 0.0, 1.0);
-    g = max(g, -0.999);   // the next point inside the set
-    if (abs(g) < 1e-3) return lambda;
-    return clamp(log(1.0 + g * lambda) / log(1.0 + g), 0.0, 1.0);
-}
+                                       vec2(0.0), vec2(0.0), vec2(1e30));
 
 // MARCH_CANDIDATE: the evaluated point (t, d) of a ray that did not hit, kept if it is the point of
 // smallest DE / t so far (Keinert et al., "Enhanced Sphere Tracing", 2014: the best candidate).

@@ -8,7 +8,6 @@
 #include "march.glsl"
 #include "exhausted_best.glsl"
 #include "hit_refine.glsl"
-#include "hit_settle.glsl"
 #include "de_counter.glsl"
 #ifdef ACCELERATED
 #include "accel_data.glsl"

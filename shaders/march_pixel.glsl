@@ -14,13 +14,6 @@ vec4 marchPixel(ivec2 pixel) {
     int steps = 0;
     bool hit = false;
     float tIn, tOut;
-#ifdef HIT_SETTLE
-    const int hooks = MARCH_BRACKET;   // the hit's bracket for settleHit
-#else
-    const int hooks = MARCH_PLAIN;
-#endif
-    MarchHooks h = NO_HOOKS;
-    float stepLag = 0.0;   // HIT_SETTLE: how much less than `steps` the continuous count is
     if (boundingInterval(vec3(uEye), dir, tIn, tOut)) {
 #ifdef ACCELERATED
         const int B = ACCELERATION_BLOCK_SIZE;
@@ -29,29 +22,23 @@ vec4 marchPixel(ivec2 pixel) {
         int ring = RING_OF_SQUARED_OFFSET[offset.x * offset.x + offset.y * offset.y];
         RayAccelerationData rec = rayAccelerators[block.y * uBlocksPerRow + block.x];
         t = rec.ridingDistance[ring];
-        uint charged = rec.ridingSteps[ring];
-        steps = int((charged + uint(RIDING_STEP_UNIT - 1)) / uint(RIDING_STEP_UNIT));   // whole steps, rounded up
-        stepLag = float(uint(steps * RIDING_STEP_UNIT) - charged) / float(RIDING_STEP_UNIT);
+        steps = int(rec.ridingSteps[ring]);
 #ifdef EXHAUSTED_BEST
         // a ring that rode to the end of an exhausted primary ray's steps is shown where it rode to,
         // beside the primary's candidate: a march of its own from the eye runs out there too, mostly
-        if (steps >= uMaxSteps && rec.ridingSteps[0] == uint(EXHAUSTED_CANDIDATE_STEPS(uMaxSteps) * RIDING_STEP_UNIT))
+        if (steps >= uMaxSteps && rec.ridingSteps[0] == uint(EXHAUSTED_CANDIDATE_STEPS(uMaxSteps)))
             steps = EXHAUSTED_CANDIDATE_STEPS(uMaxSteps);
 #endif
         if (t <= tOut)
 #endif
 #ifdef EXHAUSTED_BEST
-        hit = marchBestCandidate(uEye, dir, tOut, uAlpha, uMaxSteps, hooks, h, t, steps, d);
+        hit = marchBestCandidate(uEye, dir, tOut, uAlpha, uMaxSteps, t, steps, d);
 #else
-        hit = sphereTrace(uEye, dir, tOut, uAlpha, uMaxSteps, hooks, h, t, steps, d);
-#endif
-#ifdef HIT_SETTLE
-        if (hit && isHit(d, uAlpha, t)) stepLag += settleHit(uEye, dir, uAlpha, h.lastT, h.lastD, t, d);
-        else stepLag = 0.0;   // a miss, or an exhausted ray's candidate: the whole count
+        hit = march(uEye, dir, tOut, uAlpha, uMaxSteps, t, steps, d);
 #endif
 #ifdef HIT_REFINE
         if (hit) refineHit(uEye, dir, uAlpha, t, d);
 #endif
     }
-    return vec4(float(t), float(steps) - stepLag, hit ? 1.0 : 0.0, float(d));
+    return vec4(float(t), float(steps), hit ? 1.0 : 0.0, float(d));
 }

@@ -66,11 +66,11 @@ vec3 background(vec3 dir) {
 }
 
 // p = the hit point at ray parameter t, centreDE = DE(p) from pass 2, hint as in shadowCalc.
-vec3 shadeHit(real3 p, vec3 viewDir, float t, float steps, float centreDE, ShadowHint hint) {
+vec3 shadeHit(real3 p, vec3 viewDir, float t, int steps, float centreDE, ShadowHint hint) {
 #if defined(AO_ZERO_AT_MAX_STEPS) && !defined(DISABLE_BLACK_SKIP)
     // a view ray that used every step gets AO 0: the pixel is black whatever its normal and its
     // shadow, so neither is computed (DISABLE_BLACK_SKIP, benchmarks only, computes them anyway)
-    if (steps >= float(uMaxSteps)) return vec3(0.0);
+    if (steps >= uMaxSteps) return vec3(0.0);
 #endif
     vec3 normal = calculateNormal(p, t, viewDir, centreDE);
     float light[3];

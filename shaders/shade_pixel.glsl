@@ -14,7 +14,7 @@ vec4 shadePixel(ivec2 pixel, vec4 m) {
         hint.ratio = vec2(fine.ratio, coarse.ratio);
 #endif
         real3 p = uEye + m.x * dir;
-        vec3 color = shadeHit(p, dir, m.x, m.y, m.w, hint);
+        vec3 color = shadeHit(p, dir, m.x, int(m.y), m.w, hint);
 #ifdef ORBIT_TRAP_COLOUR
         color *= orbitTrapAlbedo(vec3(p));   // float: the trap colour varies on the scale of the bulb
 #endif

@@ -36,7 +36,6 @@ bool TRACE_FUNCTION(TRACE_ORIGIN origin, vec3 dir, float tEnd, float alpha, int 
         steps++;
         if (isHit(d, alpha, t)) return true;
         if ((hooks & MARCH_CANDIDATE) != 0) keepCandidate(h, t, d);
-        if ((hooks & MARCH_BRACKET) != 0) { h.lastT = t; h.lastD = d; }
         if ((hooks & MARCH_PENUMBRA) != 0) h.penumbra = min(h.penumbra, h.penumbraK * float(d) / max(float(t), 1e-6));
         t += TRACE_T(d);
         if ((hooks & MARCH_SKIPS) != 0) {

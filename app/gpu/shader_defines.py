@@ -52,9 +52,6 @@ SHADER_DEFINES = (
                  "point of smallest DE / t (`exhausted_best.glsl`; pass 1 hands pass 2 its primary's)"),
     ShaderDefine("HIT_REFINE", "the scene's `refine_hits`",
                  "a hit marches on to DE < alpha t / 256, at most 64 more evaluations (`hit_refine.glsl`)"),
-    ShaderDefine("HIT_SETTLE", "an extra define (a prototype: `Renderer(extra_defines={'HIT_SETTLE': True})`)",
-                 "a hit is shaded where its ray crosses into the hit shell, DE = alpha t, and its step count is "
-                 "continuous, so that accel and classic shade the same point alike (`hit_settle.glsl`)"),
     ShaderDefine("ORBIT_TRAP_COLOUR", "the look's `orbit_trap`",
                  "the surface colour from the hit point's orbit trap (`orbit_trap.glsl`)"),
     ShaderDefine("SOFT_SHADOWS", "the look's `soft_shadows`, where the scene has shadows",
