@@ -212,6 +212,7 @@ class Renderer(PassPrograms):
             if self.counter:
                 self.counter.begin(name)
             self.timer.begin(name)
+            self._begin_pass(name, prog)
             for x0, y0, x1, y1 in tiles:
                 self._run_tile(name, prog, block, x0, y0, x1, y1)
                 done += 1
@@ -255,7 +256,27 @@ class Renderer(PassPrograms):
                 self._set(progs[name].glo, "uCoarseBundlesPerRow", coarse_row)
             self._set(progs["bundle"].glo, "uMarch", 0)
 
+    def _begin_pass(self, name, prog) -> None:
+        """What a pass needs before its first tile: the barrier that makes the earlier passes' writes
+        visible to it, and its targets bound. Its tiles write disjoint pixels and read only earlier
+        passes, so they need no barrier between them and may overlap on the GPU (a barrier per tile
+        would make each tile wait for the last warp of the one before)."""
+        if name == "pass1":
+            return
+        if name == "pass2":
+            self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
+        else:
+            self.ctx.memory_barrier(moderngl.TEXTURE_FETCH_BARRIER_BIT | moderngl.FRAMEBUFFER_BARRIER_BIT
+                                    | moderngl.SHADER_IMAGE_ACCESS_BARRIER_BIT | moderngl.SHADER_STORAGE_BARRIER_BIT)
+            self.march_texture.use(0)
+        if prog.is_compute and name != "bundle":
+            if name == "pass2":
+                self.march_texture.bind_to_image(0, read=False, write=True)
+            else:
+                self.color_texture.bind_to_image(1, read=False, write=True)
+
     def _run_tile(self, name, prog, block, x0, y0, x1, y1):
+        """One tile of a pass (after _begin_pass)."""
         if name == "pass1":
             bx0, by0 = x0 // block, y0 // block
             bx1, by1 = math.ceil(x1 / block), math.ceil(y1 / block)
@@ -265,9 +286,6 @@ class Renderer(PassPrograms):
             return
         if name == "bundle":   # in coarse bundle tiles; a coarse tile that straddles two tiles is
             # computed by both, with the same result (pass 2 has finished for every tile)
-            self.ctx.memory_barrier(moderngl.TEXTURE_FETCH_BARRIER_BIT | moderngl.FRAMEBUFFER_BARRIER_BIT
-                                    | moderngl.SHADER_IMAGE_ACCESS_BARRIER_BIT)
-            self.march_texture.use(0)
             side = BUNDLE_TILE * BUNDLE_COARSE
             b0 = (x0 // side, y0 // side)
             b1 = (math.ceil(x1 / side), math.ceil(y1 / side))
@@ -275,17 +293,7 @@ class Renderer(PassPrograms):
             self._set(prog.glo, "uTileEnd", b1)
             prog.glo.run(b1[0] - b0[0], b1[1] - b0[1])   # a work group per coarse tile
             return
-        if name == "pass2":
-            self.ctx.memory_barrier(moderngl.SHADER_STORAGE_BARRIER_BIT)
-        else:
-            self.ctx.memory_barrier(moderngl.TEXTURE_FETCH_BARRIER_BIT | moderngl.FRAMEBUFFER_BARRIER_BIT
-                                    | moderngl.SHADER_IMAGE_ACCESS_BARRIER_BIT | moderngl.SHADER_STORAGE_BARRIER_BIT)
-            self.march_texture.use(0)
         if prog.is_compute:
-            if name == "pass2":
-                self.march_texture.bind_to_image(0, read=False, write=True)
-            else:
-                self.color_texture.bind_to_image(1, read=False, write=True)
             self._set(prog.glo, "uTileOrigin", (x0, y0))
             self._set(prog.glo, "uTileEnd", (x1, y1))
             prog.glo.run(math.ceil((x1 - x0) / PIXEL_WORK_GROUP[0]), math.ceil((y1 - y0) / PIXEL_WORK_GROUP[1]))
