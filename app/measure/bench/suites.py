@@ -120,10 +120,14 @@ SKIPS = Measurement(
     "skips", "each skip timed with it and without it (and its DE/px, and that the image stays): accel3 at "
     "960 x 960, shadows on, default look", methods=("accel3",), shadows="on", looks=(DEFAULT_LOOK,), flip=False,
     skips=True, cap_s=45)
+#: untimed frames before the deep zooms' timing: on an H100 zoom-6 ran at about twice its steady frame
+#: time for its first 20-25 frames of load, past the 0.6 s warm-up (2026-12-22, two runs)
+DEEP_ZOOM_WARMUP_FRAMES = 60
 DEEP_ZOOM = Measurement(
     "deep-zoom", "zoom-6, zoom-9 and zoom-12 at 3840 x 2160 in double with shadows (bundled shadow rays, as "
     "double marches them), accel3, default look", scenes=ZOOMS, methods=("accel3",), size=FOUR_K, shadows="on",
-    looks=(DEFAULT_LOOK,), precision="double", flip=False, cap_s=60)
+    looks=(DEFAULT_LOOK,), precision="double", flip=False, frames=20,
+    options=("--warmup", str(DEEP_ZOOM_WARMUP_FRAMES)), cap_s=60)
 CEILING = Measurement(
     "ceiling", "the DE-throughput probe: DE evaluations and iterations per second of the trig-free and the trig "
     "DE in float and the trig-free one in double, and one evaluation's latency", kind="ceiling",
