@@ -28,6 +28,7 @@ from pathlib import Path
 
 import app
 from app.measure.bench.markdown import fnum
+from app.measure.process_memory import INTERVAL_S as MEMORY_INTERVAL_S, PeakTreeMemory
 from app.errors import UserError
 from app.model.params import ParameterError
 from app.progress import Steps
@@ -285,26 +286,30 @@ CHILD_GRACE_S = 10.0
 
 
 def run_child(argv: list[str]) -> dict:
-    """Run argv in SOURCE_ROOT; its wall seconds, exit code, peak resident memory (MiB), the last
-    line of its stdout and stderr, and whether a stop (cap, Ctrl-C: a KeyboardInterrupt here) ended
-    it early (SIGTERM, then SIGKILL after CHILD_GRACE_S)."""
+    """Run argv in SOURCE_ROOT; its wall seconds, exit code, peak resident memory (MiB: max_rss_mib of
+    its largest process, tree_rss_mib of it and its descendants together, app/measure/process_memory.py),
+    the last line of its stdout and stderr, and whether a stop (cap, Ctrl-C: a KeyboardInterrupt here)
+    ended it early (SIGTERM, then SIGKILL after CHILD_GRACE_S)."""
     with tempfile.TemporaryFile("w+") as stdout, tempfile.TemporaryFile("w+") as stderr:
         started = time.perf_counter()
         proc = subprocess.Popen(argv, cwd=SOURCE_ROOT, stdout=stdout, stderr=stderr)
         stopped = False
-        try:
-            _, status, usage = os.wait4(proc.pid, 0)
-        except KeyboardInterrupt:
-            stopped = True
-            proc.send_signal(signal.SIGTERM)
-            status, usage = _reap(proc)
+        with PeakTreeMemory(proc.pid) as memory:
+            try:
+                _, status, usage = os.wait4(proc.pid, 0)
+            except KeyboardInterrupt:
+                stopped = True
+                proc.send_signal(signal.SIGTERM)
+                status, usage = _reap(proc)
         proc.returncode = os.waitstatus_to_exitcode(status)    # reaped here, not by Popen
         seconds = time.perf_counter() - started
         stdout.seek(0)
         stderr.seek(0)
         said, errors = stdout.read().strip().splitlines(), stderr.read().strip().splitlines()
     report = next((line for line in reversed(said) if line.startswith(("wrote", "replaced"))), None)
+    tree = memory.peak_bytes
     return {"rc": proc.returncode, "seconds": seconds, "max_rss_mib": usage.ru_maxrss / 1024.0,
+            "tree_rss_mib": tree / 2 ** 20 if tree else None,
             "report": report, "render_seconds": _reported_seconds(report), "stopped": stopped,
             "error": errors[-1] if proc.returncode not in (0, None) and errors and not stopped else None}
 
@@ -387,12 +392,15 @@ WATERTIGHT = {True: "yes", False: "no", None: "-"}
 
 def mesh_markdown(out: dict) -> str:
     lines = [f"`mandelbulb mesh` at {out.get('resolution')}^3 to STL (a child process: its wall time, Python's "
-             "start included, and its peak resident memory)", "",
-             "| scene | resolution | triangles | watertight | seconds | mesh's own seconds | peak memory MiB | exit |",
-             "|---|---|---|---|---|---|---|---|"]
+             "start included; peak resident memory of it and its worker processes together, sampled every "
+             f"{1000 * MEMORY_INTERVAL_S:.0f} ms, and of its largest process alone)", "",
+             "| scene | resolution | triangles | watertight | seconds | mesh's own seconds | peak memory MiB, all "
+             "processes | largest process MiB | exit |",
+             "|---|---|---|---|---|---|---|---|---|"]
     lines += [f"| {r['scene']} | {r['resolution']} | {fnum(r.get('triangles'), ',d', '-')} | "
               f"{WATERTIGHT[r.get('watertight')]} | {fnum(r.get('seconds'), '.2f')} | "
-              f"{fnum(r.get('mesh_seconds'), '.2f', '-')} | {fnum(r.get('max_rss_mib'), '.0f')} | "
+              f"{fnum(r.get('mesh_seconds'), '.2f', '-')} | {fnum(r.get('tree_rss_mib'), '.0f', '-')} | "
+              f"{fnum(r.get('max_rss_mib'), '.0f')} | "
               f"{'stopped' if r.get('stopped') else r.get('rc')} |" for r in out.get("rows", [])]
     return "\n".join(lines)
 

@@ -106,7 +106,10 @@ def _of_command(row: dict, value: float | None):
 
 
 def _rss_gib(data, row):
-    return _of_command(row, None if row.get("max_rss_mib") is None else row["max_rss_mib"] / 1024.0)
+    """The command's peak resident memory: of all its processes together where sampled, else of its
+    largest (os.wait4's, a command that starts none)."""
+    mib = row.get("tree_rss_mib") or row.get("max_rss_mib")
+    return _of_command(row, None if mib is None else mib / 1024.0)
 
 
 def _seconds(data, row):
