@@ -25,15 +25,18 @@ for kid in kids:
 """
 
 
-def test_the_tree_peak_counts_every_process_and_wait4_only_the_largest(tmp_path):
-    """Three processes of 120 MiB each at once: the tree's peak is at least 3 x 120 MiB, the largest
-    process's (os.wait4) under 2 x 120 MiB."""
+#: what an interpreter holds beside its block, at most
+INTERPRETER_MIB = 60
+
+
+def test_the_tree_peak_counts_the_command_and_its_processes_and_nothing_else(tmp_path):
+    """Three processes of 120 MiB each at once: the tree's peak is at least 3 x 120 MiB and at most that
+    and three interpreters, whatever this process (pytest, which spawns it) holds."""
     script = tmp_path / "hold.py"
     script.write_text(HOLD)
     row = run_child([sys.executable, str(script)])
     assert row["rc"] == 0
-    assert row["tree_rss_mib"] >= 3 * HOLD_MIB
-    assert HOLD_MIB <= row["max_rss_mib"] < 2 * HOLD_MIB
+    assert 3 * HOLD_MIB <= row["tree_rss_mib"] <= 3 * (HOLD_MIB + INTERPRETER_MIB)
 
 
 def test_a_process_that_has_gone_holds_nothing():

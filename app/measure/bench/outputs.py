@@ -4,8 +4,10 @@ frames and to a video, `mandelbulb render` of a still or a poster, `mandelbulb m
 animate runs in this process (its time is the command's from its call to its return: the GL
 context, the compiles, every frame rendered, read back and written, and for a video the encoding;
 not Python's start); its refusal (an error) is recorded in its row. render runs as a child
-process, so that its peak resident memory is its own (os.wait4's ru_maxrss), and its time is the
-child's wall time, Python's start included; so does mesh. The files
+process, so that its peak resident memory is its own (sampled over it and its worker processes,
+app/measure/process_memory.py; os.wait4's ru_maxrss, kept as max_rss_mib, is no measure of the child
+alone: Linux carries the spawning process's peak over into it at exec), and its time is the child's
+wall time, Python's start included; so does mesh. The files
 go to a temporary folder that is removed afterwards. A stop (a cap, Ctrl-C) ends the command with
 SIGTERM, which both commands handle by keeping nothing partial, and records what it had done.
 """
@@ -286,8 +288,9 @@ CHILD_GRACE_S = 10.0
 
 
 def run_child(argv: list[str]) -> dict:
-    """Run argv in SOURCE_ROOT; its wall seconds, exit code, peak resident memory (MiB: max_rss_mib of
-    its largest process, tree_rss_mib of it and its descendants together, app/measure/process_memory.py),
+    """Run argv in SOURCE_ROOT; its wall seconds, exit code, peak resident memory (MiB: tree_rss_mib of
+    it and its descendants together, app/measure/process_memory.py; max_rss_mib, os.wait4's, which
+    is at least this process's own peak when it spawned the child),
     the last line of its stdout and stderr, and whether a stop (cap, Ctrl-C: a KeyboardInterrupt here)
     ended it early (SIGTERM, then SIGKILL after CHILD_GRACE_S)."""
     with tempfile.TemporaryFile("w+") as stdout, tempfile.TemporaryFile("w+") as stderr:
@@ -336,13 +339,20 @@ def _reported_seconds(report: str | None) -> float | None:
     return float(match.group(1)) if match else None
 
 
+def peak_memory_mib(row: dict) -> float | None:
+    """A command's peak resident memory: sampled over all its processes where it was, else os.wait4's
+    (the rows of results made before the sampling)."""
+    return row.get("tree_rss_mib") or row.get("max_rss_mib")
+
+
 def render_markdown(out: dict) -> str:
     lines = [f"`mandelbulb render` at {out.get('width')} x {out.get('height')} with {out.get('samples')} samples "
-             f"(a child process: its wall time, Python's start included, and its peak resident memory)", "",
+             f"(a child process: its wall time, Python's start included, and its peak resident memory, "
+             f"sampled every {1000 * MEMORY_INTERVAL_S:.0f} ms)", "",
              "| scene | look | seconds | render's own seconds | peak memory MiB | exit |", "|---|---|---|---|---|---|"]
     lines += [f"| {r['scene']} | {r['look']} | {fnum(r.get('seconds'), '.2f')} | "
               f"{fnum(r.get('render_seconds'), '.2f', '-')} | "
-              f"{fnum(r.get('max_rss_mib'), '.0f')} | {'stopped' if r.get('stopped') else r.get('rc')} |"
+              f"{fnum(peak_memory_mib(r), '.0f', '-')} | {'stopped' if r.get('stopped') else r.get('rc')} |"
               for r in out.get("rows", [])]
     return "\n".join(lines)
 
@@ -393,14 +403,12 @@ WATERTIGHT = {True: "yes", False: "no", None: "-"}
 def mesh_markdown(out: dict) -> str:
     lines = [f"`mandelbulb mesh` at {out.get('resolution')}^3 to STL (a child process: its wall time, Python's "
              "start included; peak resident memory of it and its worker processes together, sampled every "
-             f"{1000 * MEMORY_INTERVAL_S:.0f} ms, and of its largest process alone)", "",
-             "| scene | resolution | triangles | watertight | seconds | mesh's own seconds | peak memory MiB, all "
-             "processes | largest process MiB | exit |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             f"{1000 * MEMORY_INTERVAL_S:.0f} ms)", "",
+             "| scene | resolution | triangles | watertight | seconds | mesh's own seconds | peak memory MiB | exit |",
+             "|---|---|---|---|---|---|---|---|"]
     lines += [f"| {r['scene']} | {r['resolution']} | {fnum(r.get('triangles'), ',d', '-')} | "
               f"{WATERTIGHT[r.get('watertight')]} | {fnum(r.get('seconds'), '.2f')} | "
-              f"{fnum(r.get('mesh_seconds'), '.2f', '-')} | {fnum(r.get('tree_rss_mib'), '.0f', '-')} | "
-              f"{fnum(r.get('max_rss_mib'), '.0f')} | "
+              f"{fnum(r.get('mesh_seconds'), '.2f', '-')} | {fnum(peak_memory_mib(r), '.0f', '-')} | "
               f"{'stopped' if r.get('stopped') else r.get('rc')} |" for r in out.get("rows", [])]
     return "\n".join(lines)
 

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from app.measure.bench.methods import SHIPPED_SHADOW_RAYS
+from app.measure.bench.outputs import peak_memory_mib
 from app.measure.bench.results_folder import MANIFEST
 from app.measure.bench.suites import SCENES, ZOOMS
 from app.errors import UserError
@@ -106,9 +107,7 @@ def _of_command(row: dict, value: float | None):
 
 
 def _rss_gib(data, row):
-    """The command's peak resident memory: of all its processes together where sampled, else of its
-    largest (os.wait4's, a command that starts none)."""
-    mib = row.get("tree_rss_mib") or row.get("max_rss_mib")
+    mib = peak_memory_mib(row)
     return _of_command(row, None if mib is None else mib / 1024.0)
 
 
