@@ -53,7 +53,8 @@ def test_a_cancelled_close_leaves_only_complete_frames(tmp_path):
     blocks = [shm.name for shm in w._blocks]
     w.close(cancel=True)
     written = sorted(p.name for p in tmp_path.glob("f*.png"))
-    assert len(blocks) == 4 and len(written) <= 4 and set(done) <= {int(name[1]) for name in written}
+    # a frame written before the last submit hands its block on, so there may be fewer blocks than frames
+    assert 1 <= len(blocks) <= 4 and len(written) <= 4 and set(done) <= {int(name[1]) for name in written}
     for name in written:
         assert np.array_equal(oiio.ImageBuf(str(tmp_path / name)).get_pixels(oiio.UINT8), images[int(name[1])])
     assert not list(tmp_path.glob(".*"))
