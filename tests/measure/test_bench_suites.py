@@ -197,7 +197,7 @@ def test_run_stoppable_names_what_stopped_it():
 
 def test_the_render_measurement_times_a_child_and_stops_it_at_the_cap(tmp_path):
     """`mandelbulb render` as a child process: its time, memory and report line; a cap SIGTERMs it."""
-    from app.measure.bench.outputs import measure_render
+    from app.measure.bench.child_commands import measure_render
     still = Measurement("still", "a still", kind="render", scenes=("front",), size=(16, 16), samples=2)
     out = {}
     assert run_stoppable(lambda: measure_render(None, still, out), 60) is None

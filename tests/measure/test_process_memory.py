@@ -7,7 +7,7 @@ import sys
 import pytest
 
 from app.measure import process_memory
-from app.measure.bench.outputs import run_child
+from app.measure.bench.child_commands import run_child
 
 pytestmark = pytest.mark.skipif(not process_memory.available(), reason="needs Linux /proc")
 

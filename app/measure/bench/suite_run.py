@@ -20,7 +20,7 @@ import traceback
 from dataclasses import dataclass
 from pathlib import Path
 
-from app.measure.bench import antialias, counts, flight, lockstep, outputs, probes, shadow_reuse
+from app.measure.bench import antialias, child_commands, counts, flight, lockstep, outputs, probes, shadow_reuse
 from app.measure.bench.flags import DEFAULT_SCENES, add_arguments
 from app.measure.bench.plan import plan
 from app.measure.bench.plan_run import measure_plan
@@ -38,8 +38,8 @@ KINDS = {
     "counts": (counts.measure_counts, counts.counts_markdown),
     "flight": (flight.measure_flight, flight.flight_markdown),
     "animate": (outputs.measure_animate, outputs.animate_markdown),
-    "render": (outputs.measure_render, outputs.render_markdown),
-    "mesh": (outputs.measure_mesh, outputs.mesh_markdown),
+    "render": (child_commands.measure_render, child_commands.render_markdown),
+    "mesh": (child_commands.measure_mesh, child_commands.mesh_markdown),
     "antialias": (antialias.measure_antialias, antialias.antialias_markdown),
     "shadow_reuse": (shadow_reuse.measure_shadow_reuse, shadow_reuse.shadow_reuse_markdown),
 }

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from app.measure.bench.methods import SHIPPED_SHADOW_RAYS
-from app.measure.bench.outputs import peak_memory_mib
+from app.measure.bench.child_commands import peak_memory_mib
 from app.measure.bench.results_folder import MANIFEST
 from app.measure.bench.suites import SCENES, ZOOMS
 from app.errors import UserError
