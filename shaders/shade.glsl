@@ -6,73 +6,55 @@
 
 #include "shadow_hint.glsl"
 #include "shadow_march.glsl"
+#include "shadow_ray.glsl"
+#include "normal.glsl"
 
-uniform vec3  uLightPosition[3];   // world positions; light 0 casts the shadow
 uniform vec3  uLightColor[3];
-uniform float uShadowAlpha;        // SHADOW_EPSILON_ALPHA
-uniform float uPixelAngle;         // pixel footprint per unit distance: 2 tan(fov/2) / height
-// a shadow ray's own step budget: SHADOW_STEP_FACTOR x the view ray's (2 in float, 4 in double builds, whose deep
-// zooms' rays leave the surface slowly: docs/shadow-bundles.md, "Steps")
-#ifndef SHADOW_STEP_FACTOR
-#define SHADOW_STEP_FACTOR 1
-#endif
-#define SHADOW_MAX_STEPS (SHADOW_STEP_FACTOR * uMaxSteps)
 
-// Listing 5.2's forward difference; its centre tap n = DE(p) is pass 2's last evaluation, so 3 new
-// taps. Offset e is a pixel's footprint at distance t (no finer detail is resolved there), floored
-// at a few ulps of |p| (of the precision in use) so the differences stay exact.
-vec3 calculateNormal(real3 p, float t, vec3 viewDir, float n) {
-    real e = max(t * uPixelAngle, 4.0 * REAL_EPSILON * max(1.0, length(p)));
-    real3 grad = real3(DE(p + real3(e, 0.0, 0.0)) - n,
-                       DE(p + real3(0.0, e, 0.0)) - n,
-                       DE(p + real3(0.0, 0.0, e)) - n);
-    real len = length(grad);
-    return len > 0.0 ? vec3(grad / len) : -viewDir;   // flat DE (deep inside): face the eye
-}
-
-#ifdef SHADOW_BUNDLES
-const int SHADOW_HOOKS = MARCH_SKIPS;   // the shadow rays jump over the bundles' parts
+#if defined(SHADOW_BUNDLES) || defined(SHADOW_GROUPS)
+const int SHADOW_HOOKS = MARCH_SKIPS;   // the shadow rays jump over the parts their hint knows clear
 #else
 const int SHADOW_HOOKS = MARCH_PLAIN;
 #endif
 
 // 1 where light 0 reaches p, 0 where the fractal is in the way (a hard shadow; with SOFT_SHADOWS
-// a penumbra between). The march skips what the hint knows to be clear.
+// a penumbra between). The march skips what the hint knows to be clear (shadow_hint.glsl).
 float shadowCalc(real3 p, vec3 normal, float hitThreshold, ShadowHint hint) {
-    vec3 toLight = vec3(uLightPosition[0] - p);
-    float lightDistance = length(toLight);
-    vec3 dir = toLight / lightDistance;
-    real3 origin = p + normal * (2.0 * hitThreshold);  // leave the surface's epsilon shell
-    float tIn, tOut;
-    if (!boundingInterval(vec3(origin), dir, uShadowAlpha, tIn, tOut)) return 1.0;
-    float tEnd = min(tOut, lightDistance);
-    // the bundles' parts of this ray in its own parameter (the ray from origin along dir is the
-    // bundles' line from p to the light, moved by origin - p); past tEnd where clear to the end
+    if (hint.known >= 0.0) return hint.known;
+    ShadowRay ray;
+    if (!shadowRay(p, normal, hitThreshold, ray)) return 1.0;
+    if (hint.witness > 0.0) {
+        // a point on the ray that passes the hit test blocks it: one evaluation, no march
+        real d = DE(ray.origin + real(hint.witness) * real3(ray.dir));
+        if (isHit(d, uShadowAlpha, rayReal(hint.witness))) return 0.0;
+    }
     MarchHooks h = NO_HOOKS;
-    h.skipStart = hint.start * lightDistance;
-    h.skipStop = hint.stop * lightDistance;
+    h.skipStart = hint.start;
+    h.skipStop = hint.stop;
     h.skipRatio = hint.ratio;
-    if (hint.stop.x >= 1.0) h.skipStop.x = tEnd + 1.0;
-    if (hint.stop.y >= 1.0) h.skipStop.y = tEnd + 1.0;
-#ifdef SOFT_SHADOWS
-    return softShadow(origin, dir, tEnd, uShadowAlpha, SHADOW_MAX_STEPS, SHADOW_HOOKS, h);   // soft_shadow.glsl
-#else
-    return marchShadow(origin, dir, tEnd, uShadowAlpha, SHADOW_MAX_STEPS, SHADOW_HOOKS, h) ? 0.0 : 1.0;
-#endif
+    if (hint.alongTheWay) {
+        // the bundles' parts of this ray in its own parameter (the ray from origin along dir is the
+        // bundles' line from p to the light, moved by origin - p); past tEnd where clear to the end
+        h.skipStart = hint.start * ray.lightDistance;
+        h.skipStop = mix(hint.stop * ray.lightDistance, vec4(ray.tEnd + 1.0), greaterThanEqual(hint.stop, vec4(1.0)));
+    }
+    float tStop;
+    return shadowLight(ray, SHADOW_HOOKS, h, tStop);   // shadow_ray.glsl
 }
 
 vec3 background(vec3 dir) {
     return mix(vec3(0.02, 0.02, 0.03), vec3(0.10, 0.13, 0.20), 0.5 + 0.5 * dir.y);
 }
 
-// p = the hit point at ray parameter t, centreDE = DE(p) from pass 2, hint as in shadowCalc.
-vec3 shadeHit(real3 p, vec3 viewDir, float t, int steps, float centreDE, ShadowHint hint) {
+// p = the hit point at ray parameter t, centreDE = DE(p) from pass 2, hint as in shadowCalc;
+// knownNormal: the shading normal where w = 1 (the shadow groups' pass computed it), else computed here.
+vec3 shadeHit(real3 p, vec3 viewDir, float t, int steps, float centreDE, ShadowHint hint, vec4 knownNormal) {
 #if defined(AO_ZERO_AT_MAX_STEPS) && !defined(DISABLE_BLACK_SKIP)
     // a view ray that used every step gets AO 0: the pixel is black whatever its normal and its
     // shadow, so neither is computed (DISABLE_BLACK_SKIP, benchmarks only, computes them anyway)
     if (steps >= uMaxSteps) return vec3(0.0);
 #endif
-    vec3 normal = calculateNormal(p, t, viewDir, centreDE);
+    vec3 normal = knownNormal.w > 0.0 ? knownNormal.xyz : calculateNormal(p, t, viewDir, centreDE);
     float light[3];
     for (int k = 0; k < 3; k++) {
         light[k] = max(dot(normal, normalize(uLightPosition[k] - vec3(p))), 0.0);

@@ -1,20 +1,26 @@
 // Pass 3's work for one pixel, shared by shade_pass.frag and shade_pass.comp: colour from pass 2's
 // (t, steps, hit, d). Returns RGB and alpha = 1 on the bulb, 0 on the background.
 // Requires: camera.glsl, fractal.glsl, march.glsl, shade.glsl, orbit_trap.glsl, srgb.glsl, and
-// shadow_bundle_data.glsl with SHADOW_BUNDLES.
+// shadow_bundle_data.glsl with SHADOW_BUNDLES, shadow_group_data.glsl with SHADOW_GROUPS.
 
 vec4 shadePixel(ivec2 pixel, vec4 m) {
     vec3 dir = rayDirection(imagePlane(vec2(pixel) + 0.5));
     if (m.z > 0.5) {
         ShadowHint hint = NO_SHADOW_HINT;
+        vec4 normal = vec4(0.0);   // computed by shadeHit
 #ifdef SHADOW_BUNDLES
         ShadowBundle fine = shadowBundleOfPixel(pixel, false), coarse = shadowBundleOfPixel(pixel, true);
-        hint.start = vec2(fine.start, coarse.start);
-        hint.stop = vec2(fine.stop, coarse.stop);
-        hint.ratio = vec2(fine.ratio, coarse.ratio);
+        hint.start.xy = vec2(fine.start, coarse.start);
+        hint.stop.xy = vec2(fine.stop, coarse.stop);
+        hint.ratio.xy = vec2(fine.ratio, coarse.ratio);
+        hint.alongTheWay = true;
+#endif
+#ifdef SHADOW_GROUPS
+        hint = shadowHintOfGroup(pixel);   // shadow_group_data.glsl
+        normal = normalOfGroup(pixel);
 #endif
         real3 p = uEye + m.x * dir;
-        vec3 color = shadeHit(p, dir, m.x, int(m.y), m.w, hint);
+        vec3 color = shadeHit(p, dir, m.x, int(m.y), m.w, hint, normal);
 #ifdef ORBIT_TRAP_COLOUR
         color *= orbitTrapAlbedo(vec3(p));   // float: the trap colour varies on the scale of the bulb
 #endif

@@ -1,10 +1,16 @@
 #ifndef SHADOW_HINT_GLSL
 #define SHADOW_HINT_GLSL
-// What pass 3 knows of light 0's shadow ray before marching it: the parts between the fractions
-// start[k] and stop[k] of its way are clear, all of the rest if stop[k] >= 1 (shadow_bundle.comp:
-// k = 0 the fine bundle, 1 the coarse one, which begins about where the fine one ends; ratio[k] is
-// the smallest DE / distance seen on the bundle's axis). A ray jumps over a bundle's part without
-// spending any of its own steps there (docs/shadow-bundles.md). Zeros: nothing known.
-struct ShadowHint { vec2 start; vec2 stop; vec2 ratio; };
-const ShadowHint NO_SHADOW_HINT = ShadowHint(vec2(0.0), vec2(0.0), vec2(1e30));
+// What pass 3 knows of light 0's shadow ray before marching it (shade.glsl shadowCalc):
+//   start, stop, ratio  up to MARCH_PARTS parts [start[k], stop[k]) of the ray known clear, with the
+//                       smallest DE / distance seen in each (soft shadows); the ray jumps over them
+//                       without spending any of its own steps there. Shadow bundles
+//                       (shadow_bundle.comp) give them in fractions of the way to the light (alongTheWay;
+//                       k = 0 the fine bundle, 1 the coarse one; stop >= 1: all of the rest is clear),
+//                       the shadow groups' leader rays (shadow_groups.comp) in the ray's own parameter.
+//   known               >= 0: the shadow itself, the light a shadow group's leader marched for this pixel
+//   witness             > 0: where one DE evaluation on the ray may prove it blocked (a group's leader
+//                       was blocked there); no proof of the contrary, the ray marches as if it were 0
+// NO_SHADOW_HINT: nothing known.
+struct ShadowHint { vec4 start; vec4 stop; vec4 ratio; bool alongTheWay; float known; float witness; };
+const ShadowHint NO_SHADOW_HINT = ShadowHint(vec4(0.0), vec4(0.0), vec4(1e30), false, -1.0, 0.0);
 #endif

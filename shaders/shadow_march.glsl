@@ -6,17 +6,25 @@
 // rounding, an ulp of |origin|, is a thousandth of the threshold (docs/double-precision.md).
 // Requires: march.glsl.
 
-bool marchShadow(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps, int hooks, inout MarchHooks h) {
+// tStop: where the march stopped (the hit's parameter where it hit).
+bool marchShadow(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps, int hooks, inout MarchHooks h,
+                 out float tStop) {
     rayReal t = 0.0;
     int steps = 0;
     real d;
 #if defined(PRECISION_DOUBLE) && defined(SHADOW_FLOAT_TAIL)
     float tFloat = float(SHADOW_FLOAT_TAIL) * FLOAT_EPSILON * max(1.0, float(length(origin))) / alpha;
-    if (sphereTrace(origin, dir, min(tEnd, tFloat), alpha, maxSteps, hooks, h, t, steps, d)) return true;
+    bool hit = sphereTrace(origin, dir, min(tEnd, tFloat), alpha, maxSteps, hooks, h, t, steps, d);
+    tStop = float(t);
+    if (hit) return true;
     if (steps >= maxSteps || t > tEnd) return false;   // out of steps, or left (t past tEnd)
     float tf = float(t), df;
-    return sphereTraceFloat(vec3(origin), dir, tEnd, alpha, maxSteps, hooks, h, tf, steps, df);
+    hit = sphereTraceFloat(vec3(origin), dir, tEnd, alpha, maxSteps, hooks, h, tf, steps, df);
+    tStop = tf;
+    return hit;
 #else
-    return sphereTrace(origin, dir, tEnd, alpha, maxSteps, hooks, h, t, steps, d);
+    bool hit = sphereTrace(origin, dir, tEnd, alpha, maxSteps, hooks, h, t, steps, d);
+    tStop = float(t);
+    return hit;
 #endif
 }

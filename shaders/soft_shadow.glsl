@@ -13,13 +13,17 @@ uniform float uPenumbra;   // k: penumbra sharpness (larger is harder; the hard 
 
 // hooks, h: the skips over parts of the ray known clear (shade.glsl), if any; the march jumps over
 // them, spending none of its steps there, and takes their smallest DE / distance into the penumbra.
-float softShadow(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps, int hooks, MarchHooks h) {
+// h keeps what the hooks record (the shadow groups' parts, march_cover.glsl).
+// tStop: where the march stopped (the hit's parameter where it hit).
+float softShadow(real3 origin, vec3 dir, float tEnd, float alpha, int maxSteps, int hooks, inout MarchHooks h,
+                 out float tStop) {
     h.penumbraK = uPenumbra;
     h.penumbra = 1.0;
     float t = 0.0, d;
     int steps = 0;
-    if (sphereTraceFloatParameter(origin, dir, tEnd, alpha, maxSteps, hooks | MARCH_PENUMBRA, h, t, steps, d))
-        return 0.0;                                       // the hard shadow's hit
+    bool hit = sphereTraceFloatParameter(origin, dir, tEnd, alpha, maxSteps, hooks | MARCH_PENUMBRA, h, t, steps, d);
+    tStop = t;
+    if (hit) return 0.0;                                  // the hard shadow's hit
     float result = clamp(h.penumbra, 0.0, 1.0);
     return result * result * (3.0 - 2.0 * result);        // smoothstep: no visible edge of the penumbra
 }

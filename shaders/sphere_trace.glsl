@@ -14,6 +14,9 @@
 //   MARCH_SKIPS      a step that lands in a part known clear, [h.skipStart[i], h.skipStop[i]), jumps to
 //                    its end without spending a step there, and with MARCH_PENUMBRA takes that part's
 //                    smallest DE / t (h.skipRatio[i]) into the penumbra
+//   MARCH_COVER      every evaluated point that is no hit goes to coverBall (march_cover.glsl): its DE
+//                    ball, shrunk for rays within h.coverOffset + h.coverTurn t, joins the parts
+//                    of those rays it proves clear (the shadow groups' leader ray)
 // Why a bit mask and a struct: the hooks' state outlives the loop (the caller takes the candidate or
 // the penumbra from it), so the loop updates a struct it is given; the mask is a constant at each call
 // site, and GLSL compilers inline every function, so a hook that is off folds away as if the loop had
@@ -37,9 +40,10 @@ bool TRACE_FUNCTION(TRACE_ORIGIN origin, vec3 dir, float tEnd, float alpha, int 
         if (isHit(d, alpha, t)) return true;
         if ((hooks & MARCH_CANDIDATE) != 0) keepCandidate(h, t, d);
         if ((hooks & MARCH_PENUMBRA) != 0) h.penumbra = min(h.penumbra, h.penumbraK * float(d) / max(float(t), 1e-6));
+        if ((hooks & MARCH_COVER) != 0) coverBall(h, float(t), float(d), alpha, (hooks & MARCH_PENUMBRA) != 0);
         t += TRACE_T(d);
         if ((hooks & MARCH_SKIPS) != 0) {
-            for (int i = 0; i < 2; i++) {
+            for (int i = 0; i < MARCH_PARTS; i++) {
                 if (t >= h.skipStart[i] && t < h.skipStop[i]) {
                     t = TRACE_T(h.skipStop[i]);
                     if ((hooks & MARCH_PENUMBRA) != 0) h.penumbra = min(h.penumbra, h.penumbraK * h.skipRatio[i]);
