@@ -28,7 +28,7 @@ uniform ivec2 uTileEnd;      // one past its last
 // A pixel follows its group's leader only where its shadow ray starts within this many of the
 // leader's pixel footprints of the leader's (further off, on another surface, the leader's balls
 // shrunk by that offset would prove little for the others)
-#define FOLLOWER_REACH 4.0
+#define FOLLOWER_REACH 16.0
 // Float directions put a ray's point up to a few ulps of its distance off the exact line.
 #define DIRECTION_EPSILON 1e-6
 

@@ -58,13 +58,20 @@ def _scene(row: dict, looks: bool) -> str:
     return f"{row['scene']} ({row.get('look', 'thesis')})" if looks else row["scene"]
 
 
+#: the passes a frame may run, in the order they run (app/gpu/pass_programs.py pass_builds)
+PASS_ORDER = ("pass1", "pass2", "bundle", "groups", "pass3")
+
+
 def table_markdown(result: dict) -> str:
     cfg = result["configurations"]
     looks = len({c.get("look") for c in cfg + result.get("skips", [])}) > 1
+    # pass1 to pass3 always; the shadow bundles' and groups' passes where a row ran them
+    passes = [k for k in PASS_ORDER if k in ("pass1", "pass2", "pass3") or any(k in c["passes_ms"] for c in cfg)]
     lines = ["### Time", "",
-             "| scene | shadows | method | GPU ms/frame | GPU IQR | GPU min..max | wall ms/frame | pass1 GPU ms "
-             "| pass2 GPU ms | pass3 GPU ms | fps (wall) | speed-up vs classic, GPU | speed-up vs classic, wall "
-             "| vs thesis path | DE/px | iterations/s of ceiling |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| scene | shadows | method | GPU ms/frame | GPU IQR | GPU min..max | wall ms/frame | "
+             + "".join(f"{k} GPU ms | " for k in passes)
+             + "fps (wall) | speed-up vs classic, GPU | speed-up vs classic, wall "
+             "| vs thesis path | DE/px | iterations/s of ceiling |", "|---" * (13 + len(passes)) + "|"]
     for c in cfg:
         g, w, p = c["total_ms"], c["wall_ms"], c["passes_ms"]
         trusted = bool(g.get("n"))
@@ -72,7 +79,7 @@ def table_markdown(result: dict) -> str:
             f"| {_scene(c, looks)} | {'yes' if c['shadows'] else 'no'} | {c['method']} | {_gpu(g)} | "
             + (f"{fnum(g['q1'])}..{fnum(g['q3'])} | {fnum(g['min'])}..{fnum(g['max'])}" if trusted else "- | -")
             + f" | {fnum(w['median'])} | "
-            + " | ".join(_gpu(p.get(k)) for k in ("pass1", "pass2", "pass3"))
+            + " | ".join(_gpu(p.get(k)) for k in passes)
             + f" | {fnum(1000.0 / w['median'] if w['median'] else None, '.1f', '-')} | "
               f"{_pct(c.get('speedup_vs_classic_gpu_pct'), c['method'] == 'classic')} | "
               f"{_pct(c.get('speedup_vs_classic_wall_pct'), c['method'] == 'classic')} | "

@@ -8,6 +8,7 @@ import itertools
 from dataclasses import dataclass
 
 from app.errors import UserError
+from app.gpu.options import SHADOW_RAY_KINDS, RenderOptions
 from app.model.look import LOOKS, THESIS, Look, look_name, look_of
 from app.model.params import BLOCK_SIZES, METHODS, PARAMETERS, ParameterError, RenderParams, Scene
 
@@ -40,18 +41,20 @@ class Method:
         return self.passes, self.de, self.shadow_rays
 
 
-#: how light 1's shadow rays can march in a bench row: one kind today, each ray on its own (plain; double
-#: builds add shadow bundles, app/gpu/pass_programs.py marches_bundles). A cheaper scheme that keeps the
-#: shadows becomes a second kind here, timed beside plain.
-SHADOW_RAYS = ("plain",)
+#: how light 1's shadow rays can march in a bench row (app/gpu/options.py SHADOW_RAY_KINDS): each ray on its
+#: own (plain; double builds march shadow bundles, app/gpu/pass_programs.py marches_bundles) or shared
+#: by a group of pixels' leader (shaders/shadow_groups.comp)
+SHADOW_RAYS = SHADOW_RAY_KINDS
 
 #: the shadow rays that renders march by default (Renderer without shadow-ray options)
-SHIPPED_SHADOW_RAYS = "plain"
+SHIPPED_SHADOW_RAYS = RenderOptions().shadow_rays
 
 
 def shadow_ray_options(kind: str) -> dict:
     """The Renderer keyword arguments of a SHADOW_RAYS kind."""
-    return {"plain": {}}[kind]
+    if kind not in SHADOW_RAYS:
+        raise ValueError(f"unknown shadow-ray kind {kind!r}")
+    return {"shadow_rays": kind}
 
 
 def with_builds(methods: list[Method], passes: list[str], des: list[str],

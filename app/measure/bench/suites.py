@@ -51,6 +51,7 @@ class Measurement:
     precision: str = "auto"
     passes: tuple[str, ...] = ("compute",)
     de: tuple[str, ...] = ("auto",)
+    shadow_rays: tuple[str, ...] = ("plain",)
     frames: int = 10
     samples: int = 1
     flip: bool = True
@@ -75,6 +76,7 @@ class Measurement:
         argv = ["--scenes", ",".join(self.scenes), "--methods", ",".join(self.methods),
                 "--width", str(w), "--height", str(h), "--shadows", self.shadows, "--frames", str(self.frames),
                 "--passes", ",".join(self.passes), "--de", ",".join(self.de),
+                "--shadow-rays", ",".join(self.shadow_rays),
                 "--precision", self.precision]
         if self.looks:
             argv += ["--looks", ",".join(self.looks)]
@@ -112,6 +114,10 @@ TABLE_4K = Measurement(
     "4k", "3840 x 2160 with shadows: classic and accel3 in the default and the thesis look; time per pass, "
     "DE/px, iterations against the ceiling", size=FOUR_K, shadows="on", looks=BOTH_LOOKS, flip=False,
     ceiling=True, cap_s=150)
+TABLE_4K_SHADOW_RAYS = Measurement(
+    "4k-shadow-rays", "3840 x 2160 with shadows: accel3, default look, four scenes, plain and shared shadow rays "
+    "side by side (time per pass, DE/px)", methods=("accel3",), size=FOUR_K, shadows="on",
+    looks=(DEFAULT_LOOK,), shadow_rays=("plain", "shared"), flip=False, cap_s=60)
 TABLE_4K_NO_SHADOWS = Measurement(
     "4k-no-shadows", "3840 x 2160 without shadows: accel3, default look, four scenes (beside the 4k measurement, "
     "what the frame costs without light 1's shadow rays)", methods=("accel3",), size=FOUR_K, shadows="off",
@@ -196,8 +202,9 @@ GPU_BUDGET_S = 540.0
 SUITES = {s.name: s for s in (
     Suite("table-960", "the thesis' Table 6.1 at 960 x 960 (thesis look) and the shipped defaults' image against "
                        "classic", (TABLE_960, DEFAULTS_960)),
-    Suite("4k", "3840 x 2160 with shadows: four scenes, classic and accel3, default and thesis look; and accel3 "
-                "without shadows", (TABLE_4K, TABLE_4K_NO_SHADOWS)),
+    Suite("4k", "3840 x 2160 with shadows: four scenes, classic and accel3, default and thesis look; accel3 "
+                "with plain and shared shadow rays; and accel3 without shadows",
+          (TABLE_4K, TABLE_4K_SHADOW_RAYS, TABLE_4K_NO_SHADOWS)),
     Suite("refine", "`--refine-hits` at the defaults: accel3 against classic (FLIP) at 960 x 960, and its cost at "
                     "3840 x 2160", (DEFAULTS_960_REFINED, TABLE_4K_REFINED)),
     Suite("skips", "each skip timed with and without it", (SKIPS,)),
@@ -219,7 +226,7 @@ SUITES = {s.name: s for s in (
                       "and thesis look, and the ceiling", (TABLE_4K, CEILING)),
     Suite("gpu", f"every GPU measurement, in priority order, within {GPU_BUDGET_S:.0f} s (all but "
                  f"the GPU-independent counts and antialiasing error)",
-          (TABLE_4K, CEILING, DE_ACCURACY, TABLE_4K_NO_SHADOWS, TABLE_960, DEFAULTS_960, DEEP_ZOOM, DEFAULTS_960_REFINED,
+          (TABLE_4K, TABLE_4K_SHADOW_RAYS, CEILING, DE_ACCURACY, TABLE_4K_NO_SHADOWS, TABLE_960, DEFAULTS_960, DEEP_ZOOM, DEFAULTS_960_REFINED,
            TABLE_4K_REFINED, ANIMATE, POSTER, FLIGHT,
            SKIPS, LOCKSTEP, SWEEP, FEATURES, STILL, MESH_1024, MESH_2048), budget_s=GPU_BUDGET_S),
 )}
