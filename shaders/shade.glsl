@@ -29,9 +29,13 @@ float shadowCalc(real3 p, vec3 normal, float hitThreshold, ShadowHint hint) {
         if (isHit(d, uShadowAlpha, rayReal(hint.witness))) return 0.0;
     }
     MarchHooks h = NO_HOOKS;
-    h.skipStart = hint.start;
-    h.skipStop = hint.stop;
-    h.skipRatio = hint.ratio;
+    bool near = hint.near.w < 0.0 || (distance(vec3(ray.origin), hint.near.xyz) <= hint.near.w
+                                      && distance(ray.dir, hint.nearDir.xyz) <= hint.nearDir.w);
+    if (near) {
+        h.skipStart = hint.start;
+        h.skipStop = hint.stop;
+        h.skipRatio = hint.ratio;
+    }
     if (hint.alongTheWay) {
         // the bundles' parts of this ray in its own parameter (the ray from origin along dir is the
         // bundles' line from p to the light, moved by origin - p); past tEnd where clear to the end
@@ -46,15 +50,14 @@ vec3 background(vec3 dir) {
     return mix(vec3(0.02, 0.02, 0.03), vec3(0.10, 0.13, 0.20), 0.5 + 0.5 * dir.y);
 }
 
-// p = the hit point at ray parameter t, centreDE = DE(p) from pass 2, hint as in shadowCalc;
-// knownNormal: the shading normal where w = 1 (the shadow groups' pass computed it), else computed here.
-vec3 shadeHit(real3 p, vec3 viewDir, float t, int steps, float centreDE, ShadowHint hint, vec4 knownNormal) {
+// p = the hit point at ray parameter t, centreDE = DE(p) from pass 2, hint as in shadowCalc.
+vec3 shadeHit(real3 p, vec3 viewDir, float t, int steps, float centreDE, ShadowHint hint) {
 #if defined(AO_ZERO_AT_MAX_STEPS) && !defined(DISABLE_BLACK_SKIP)
     // a view ray that used every step gets AO 0: the pixel is black whatever its normal and its
     // shadow, so neither is computed (DISABLE_BLACK_SKIP, benchmarks only, computes them anyway)
     if (steps >= uMaxSteps) return vec3(0.0);
 #endif
-    vec3 normal = knownNormal.w > 0.0 ? knownNormal.xyz : calculateNormal(p, t, viewDir, centreDE);
+    vec3 normal = calculateNormal(p, t, viewDir, centreDE);
     float light[3];
     for (int k = 0; k < 3; k++) {
         light[k] = max(dot(normal, normalize(uLightPosition[k] - vec3(p))), 0.0);

@@ -7,7 +7,6 @@ vec4 shadePixel(ivec2 pixel, vec4 m) {
     vec3 dir = rayDirection(imagePlane(vec2(pixel) + 0.5));
     if (m.z > 0.5) {
         ShadowHint hint = NO_SHADOW_HINT;
-        vec4 normal = vec4(0.0);   // computed by shadeHit
 #ifdef SHADOW_BUNDLES
         ShadowBundle fine = shadowBundleOfPixel(pixel, false), coarse = shadowBundleOfPixel(pixel, true);
         hint.start.xy = vec2(fine.start, coarse.start);
@@ -17,10 +16,9 @@ vec4 shadePixel(ivec2 pixel, vec4 m) {
 #endif
 #ifdef SHADOW_GROUPS
         hint = shadowHintOfGroup(pixel);   // shadow_group_data.glsl
-        normal = normalOfGroup(pixel);
 #endif
         real3 p = uEye + m.x * dir;
-        vec3 color = shadeHit(p, dir, m.x, int(m.y), m.w, hint, normal);
+        vec3 color = shadeHit(p, dir, m.x, int(m.y), m.w, hint);
 #ifdef ORBIT_TRAP_COLOUR
         color *= orbitTrapAlbedo(vec3(p));   // float: the trap colour varies on the scale of the bulb
 #endif

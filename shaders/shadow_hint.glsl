@@ -7,10 +7,16 @@
 //                       (shadow_bundle.comp) give them in fractions of the way to the light (alongTheWay;
 //                       k = 0 the fine bundle, 1 the coarse one; stop >= 1: all of the rest is clear),
 //                       the shadow groups' leader rays (shadow_groups.comp) in the ray's own parameter.
+//   near, nearDir       the parts hold only for a ray whose origin lies within near.w of near.xyz and
+//                       whose direction within nearDir.w of nearDir.xyz (a group's leader's ray);
+//                       near.w < 0: for any (the bundles' parts hold for every ray of their tile)
 //   known               >= 0: the shadow itself, the light a shadow group's leader marched for this pixel
 //   witness             > 0: where one DE evaluation on the ray may prove it blocked (a group's leader
 //                       was blocked there); no proof of the contrary, the ray marches as if it were 0
 // NO_SHADOW_HINT: nothing known.
-struct ShadowHint { vec4 start; vec4 stop; vec4 ratio; bool alongTheWay; float known; float witness; };
-const ShadowHint NO_SHADOW_HINT = ShadowHint(vec4(0.0), vec4(0.0), vec4(1e30), false, -1.0, 0.0);
+struct ShadowHint {
+    vec4 start; vec4 stop; vec4 ratio; bool alongTheWay; vec4 near; vec4 nearDir; float known; float witness;
+};
+const ShadowHint NO_SHADOW_HINT = ShadowHint(vec4(0.0), vec4(0.0), vec4(1e30), false, vec4(-1.0), vec4(-1.0),
+                                             -1.0, 0.0);
 #endif

@@ -23,8 +23,8 @@ BUNDLE_TILE = 8
 BUNDLE_COARSE = 8
 #: side of the pixel groups whose shadow rays share their leader's (shaders/shadow_groups.comp)
 SHADOW_GROUP = 3
-#: bytes per group in its buffer (shaders/shadow_group_data.glsl: 3 vec4, 4 scalars, a vec4 per pixel)
-SHADOW_GROUP_BYTES = 16 * (4 + SHADOW_GROUP * SHADOW_GROUP)
+#: bytes per group in its buffer (shaders/shadow_group_data.glsl: 3 vec4, 4 scalars, 2 vec4)
+SHADOW_GROUP_BYTES = 96
 
 
 def marches_bundles(precision: str) -> bool:
