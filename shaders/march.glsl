@@ -83,7 +83,7 @@ struct MarchHooks {
     vec4 skipStop;
     vec4 skipRatio;       //   the smallest DE / t within each part (for the penumbra)
     float coverOffset;    // MARCH_COVER: the nearby rays' points lie within coverOffset + coverTurn t
-    float coverTurn;      //   of this ray's point at t (shaders/shadow_group.glsl)
+    float coverTurn;      //   of this ray's point at t (shaders/shadow_groups.comp)
     vec4 coverBalls;      //   the DE balls merged into each recorded part (skipStart/Stop/Ratio hold them)
     vec4 part;            //   the part being merged: (start, stop, ratio, balls); balls 0: none
     float coverFloor;     //   no part starts before it (a ball the nearby rays must evaluate themselves)

@@ -1,4 +1,4 @@
-// MARCH_COVER, the sphere-tracing loop's hook for the shadow groups (shaders/shadow_group.glsl,
+// MARCH_COVER, the sphere-tracing loop's hook for the shadow groups (shaders/shadow_groups.comp,
 // docs/rendering/shadows.md "Shared shadow rays"): a ray marched on behalf of nearby rays, whose points at
 // parameter u lie within delta(u) = h.coverOffset + h.coverTurn u of its own point at u.
 //

@@ -1,4 +1,4 @@
-// The shading normal at a hit point (pass 3, and the shadow groups' leaders: shadow_group.glsl).
+// The shading normal at a hit point (pass 3, and the shadow groups' leaders: shadow_groups.comp).
 // Requires: fractal.glsl (DE), precision.glsl.
 
 uniform float uPixelAngle;         // pixel footprint per unit distance: 2 tan(fov/2) / height

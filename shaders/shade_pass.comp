@@ -1,11 +1,8 @@
 #version 430
-// Pass 3 as a compute pass: shadePixel for every pixel, from the march image into the colour image
-// (with SHADOW_GROUPS, after the work group's shadow groups' leaders: shadow_group.glsl).
+// Pass 3 as a compute pass: shadePixel for every pixel, from the march image into the colour image.
 
 #include "camera.glsl"
-#ifndef SHADOW_GROUPS
 #include "compute_pixel.glsl"
-#endif
 #include "fractal.glsl"
 #include "march.glsl"
 #include "soft_shadow.glsl"
@@ -17,24 +14,17 @@
 #ifdef SHADOW_BUNDLES
 #include "shadow_bundle_data.glsl"
 #endif
-uniform sampler2D uMarch;    // pass 2 output
 #ifdef SHADOW_GROUPS
-// the work group's layout, and its shadow groups' leaders
-#include "shadow_group.glsl"
+#include "shadow_group_data.glsl"
 #endif
 #include "shade_pixel.glsl"
 
+uniform sampler2D uMarch;    // pass 2 output
 layout(rgba32f, binding = 1) uniform writeonly image2D uColorImage;
 
 void main() {
     ivec2 pixel;
-#ifdef SHADOW_GROUPS
-    bool inside = groupPixel(pixel);
-    leadGroups();             // every invocation takes part in its barrier
-    if (!inside) return;
-#else
     if (!computePixel(pixel)) return;
-#endif
     ivec2 texel = texelOfPixel(pixel);
     imageStore(uColorImage, texel, shadePixel(pixel, texelFetch(uMarch, texel, 0)));
     countDEEvaluations(pixel.y * uImageSize.x + pixel.x);

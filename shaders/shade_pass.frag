@@ -14,6 +14,9 @@
 #ifdef SHADOW_BUNDLES
 #include "shadow_bundle_data.glsl"
 #endif
+#ifdef SHADOW_GROUPS
+#include "shadow_group_data.glsl"
+#endif
 #include "shade_pixel.glsl"
 
 uniform sampler2D uMarch;    // pass 2 output, same size as this pass

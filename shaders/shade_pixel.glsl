@@ -1,7 +1,7 @@
 // Pass 3's work for one pixel, shared by shade_pass.frag and shade_pass.comp: colour from pass 2's
 // (t, steps, hit, d). Returns RGB and alpha = 1 on the bulb, 0 on the background.
 // Requires: camera.glsl, fractal.glsl, march.glsl, shade.glsl, orbit_trap.glsl, srgb.glsl, and
-// shadow_bundle_data.glsl with SHADOW_BUNDLES, shadow_group.glsl with SHADOW_GROUPS (compute passes only).
+// shadow_bundle_data.glsl with SHADOW_BUNDLES, shadow_group_data.glsl with SHADOW_GROUPS.
 
 vec4 shadePixel(ivec2 pixel, vec4 m) {
     vec3 dir = rayDirection(imagePlane(vec2(pixel) + 0.5));
@@ -15,7 +15,7 @@ vec4 shadePixel(ivec2 pixel, vec4 m) {
         hint.alongTheWay = true;
 #endif
 #ifdef SHADOW_GROUPS
-        hint = shadowHintOfGroup(pixel);   // shadow_group.glsl
+        hint = shadowHintOfGroup(pixel);   // shadow_group_data.glsl
 #endif
         real3 p = uEye + m.x * dir;
         vec3 color = shadeHit(p, dir, m.x, int(m.y), m.w, hint);

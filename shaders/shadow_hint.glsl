@@ -6,7 +6,7 @@
 //                       without spending any of its own steps there. Shadow bundles
 //                       (shadow_bundle.comp) give them in fractions of the way to the light (alongTheWay;
 //                       k = 0 the fine bundle, 1 the coarse one; stop >= 1: all of the rest is clear),
-//                       the shadow groups' leader rays (shadow_group.glsl) in the ray's own parameter.
+//                       the shadow groups' leader rays (shadow_groups.comp) in the ray's own parameter.
 //   near, nearDir       the parts hold only for a ray whose origin lies within near.w of near.xyz and
 //                       whose direction within nearDir.w of nearDir.xyz (a group's leader's ray);
 //                       near.w < 0: for any (the bundles' parts hold for every ray of their tile)

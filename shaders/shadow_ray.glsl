@@ -1,5 +1,5 @@
 // Light 0's shadow ray from a hit point, and the light it lets through (pass 3's shade.glsl, and the
-// shadow groups' leaders: shadow_group.glsl). From the hit point p with shading normal n and hit
+// shadow groups' leaders: shadow_groups.comp). From the hit point p with shading normal n and hit
 // threshold alpha t the ray starts at p + 2 alpha t n, out of the surface's epsilon shell, and goes
 // toward the light along the direction from p; it ends where it reaches the light or leaves the ball
 // of its hit region.

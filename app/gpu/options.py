@@ -16,7 +16,7 @@ from app.gpu.specialisation import DE_KINDS
 PASS_TYPES = ("fragment", "compute")
 #: how light 0's shadow rays march in float builds (double builds march shadow bundles,
 #: app/gpu/pass_programs.py): each on its own ("plain"), or shared: a leader per 3 x 3 group of pixels
-#: whose march proves parts of the others' rays clear ("shared", shaders/shadow_group.glsl; compute passes only)
+#: whose march proves parts of the others' rays clear ("shared", shaders/shadow_groups.comp)
 SHADOW_RAY_KINDS = ("plain", "shared")
 #: the precisions a renderer builds; `--precision auto` is resolved to one of them by its caller
 #: (app/gpu/precision_choice.py)
@@ -47,9 +47,6 @@ class RenderOptions:
             raise ValueError(f"de must be one of {DE_KINDS}, got {self.de!r}")
         if self.shadow_rays not in SHADOW_RAY_KINDS:
             raise ValueError(f"shadow_rays must be one of {SHADOW_RAY_KINDS}, got {self.shadow_rays!r}")
-        if self.shadow_rays == "shared" and self.passes != "compute":
-            raise ValueError("shared shadow rays need compute passes (a work group's leaders share their "
-                             "rays through its shared memory): pass passes='compute' or shadow_rays='plain'")
         if self.precision not in BUILD_PRECISIONS:
             raise ValueError(f"precision must be one of {BUILD_PRECISIONS}, got {self.precision!r}")
         for name in ("fixed_iterations", "count_de_evaluations"):

@@ -1,4 +1,5 @@
-"""Which programs a scene's passes run: pass 1 (accel), pass 2 (march), the shadow bundles, pass 3
+"""Which programs a scene's passes run: pass 1 (accel), pass 2 (march), the shadow bundles or the
+shadow groups' leaders, pass 3
 (shade), as fragment or compute passes, each specialised by its defines; and the cache that compiles
 each once per ProgramKey (the renderer's RenderOptions, the stage files, the pass's defines)."""
 
@@ -20,11 +21,10 @@ from app.model.shading import shading_defines
 #: (shaders/shadow_bundle.comp)
 BUNDLE_TILE = 8
 BUNDLE_COARSE = 8
-#: side of the pixel groups whose shadow rays share their leader's (shaders/shadow_group.glsl)
+#: side of the pixel groups whose shadow rays share their leader's (shaders/shadow_groups.comp)
 SHADOW_GROUP = 3
-#: the pixels a pass-3 work group shades with shared shadow rays: 9 warps of 8 x 4, 32 groups of 3 x 3,
-#: so that one warp marches all of its groups' leaders
-SHADOW_GROUP_WORK_GROUP = (24, 12)
+#: bytes per group in its buffer (shaders/shadow_group_data.glsl: 3 vec4, 4 scalars, 2 vec4)
+SHADOW_GROUP_BYTES = 96
 
 
 def marches_bundles(precision: str) -> bool:
@@ -74,12 +74,9 @@ def pass_builds(scene: Scene, options: RenderOptions) -> dict[str, tuple[dict, d
              "SHADOW_BUNDLE_COARSE": BUNDLE_COARSE if bundles else None,
              "SHADOW_STEP_FACTOR": shadow_steps if scene.shadows and shadow_steps > 1 else None,
              **look_defines(look_of(scene), scene.shadows)}   # app/model/look.py: trap colour, soft shadow, sRGB
+    group = {"WORK_GROUP_X": PIXEL_WORK_GROUP[0], "WORK_GROUP_Y": PIXEL_WORK_GROUP[1]}
     if options.passes == "compute":
-        group = {"WORK_GROUP_X": PIXEL_WORK_GROUP[0], "WORK_GROUP_Y": PIXEL_WORK_GROUP[1]}
         out["pass2"] = ({"compute_shader": "march_pass.comp"}, {**march, **group})
-        if shared:
-            gx, gy = SHADOW_GROUP_WORK_GROUP
-            group = {"WORK_GROUP_X": gx, "WORK_GROUP_Y": gy, "WORK_GROUP_INVOCATIONS": gx * gy}
         pass3 = ({"compute_shader": "shade_pass.comp"}, {**shade, **group})
     else:
         out["pass2"] = ({"vertex_shader": "fullscreen.vert", "fragment_shader": "march_pass.frag"}, march)
@@ -87,6 +84,8 @@ def pass_builds(scene: Scene, options: RenderOptions) -> dict[str, tuple[dict, d
     if bundles:   # between passes 2 and 3 (the dict's order is the order the passes run in)
         out["bundle"] = ({"compute_shader": "shadow_bundle.comp"}, {
             **common, "SHADOW_BUNDLE_SIZE": BUNDLE_TILE, "SHADOW_BUNDLE_COARSE": BUNDLE_COARSE})
+    if shared:    # the groups' leaders, between passes 2 and 3 (an invocation per group)
+        out["groups"] = ({"compute_shader": "shadow_groups.comp"}, {**shade, **group})
     out["pass3"] = pass3
     return out
 

@@ -34,7 +34,7 @@ from app.model.look import look_of
 from app.gpu.de_counts import DECounter
 from app.gpu.frame import Frame, accel_dtype  # noqa: F401 (Frame: importable here, as render's result)
 from app.gpu.options import PASS_TYPES, RenderOptions  # noqa: F401 (PASS_TYPES: importable here, as before)
-from app.gpu.pass_programs import BUNDLE_COARSE, BUNDLE_TILE, PassPrograms
+from app.gpu.pass_programs import BUNDLE_COARSE, BUNDLE_TILE, SHADOW_GROUP, SHADOW_GROUP_BYTES, PassPrograms
 from app.gpu.specialisation import DE_KINDS, de_defines  # noqa: F401 (importable here, as before)
 from app.model.parameters import uniform_values
 from app.model.params import PIXEL_WORK_GROUP, WORK_GROUP, Scene
@@ -62,6 +62,7 @@ class Renderer(PassPrograms):
         self.shader_dir = Path(shader_dir)
         self.tile = tile
         self._bundles = None
+        self._groups = None
         self._programs: dict = {}                   # PassPrograms.program: ProgramKey -> Program
         self._owns_programs = True                  # False for a sibling(): its programs are shared
         self._missing_uniforms: set[tuple[str, str]] = set()
@@ -99,7 +100,7 @@ class Renderer(PassPrograms):
             obj = getattr(self, name, None)
             if obj is not None:
                 obj.release()
-        for name in ("_accel", "_bundles"):
+        for name in ("_accel", "_bundles", "_groups"):
             buf = getattr(self, name, None)
             if buf is not None:
                 buf.release()
@@ -239,7 +240,7 @@ class Renderer(PassPrograms):
         return buf
 
     def _bind_buffers(self, progs: dict, block: int) -> None:
-        """Pass 1's SSBO and the shadow bundles' buffer bound, with the uniforms that index them."""
+        """Pass 1's SSBO and the shadow bundles' or groups' buffer bound, with the uniforms that index them."""
         blocks_per_row = math.ceil(self.width / block)
         if "pass1" in progs:
             self._accel_buffer(block).bind_to_storage_buffer(0)
@@ -255,6 +256,13 @@ class Renderer(PassPrograms):
                 self._set(progs[name].glo, "uBundleTiles", (fine_row, fine))
                 self._set(progs[name].glo, "uCoarseBundlesPerRow", coarse_row)
             self._set(progs["bundle"].glo, "uMarch", 0)
+        if "groups" in progs:   # shaders/shadow_group_data.glsl
+            per_row = math.ceil(self.width / SHADOW_GROUP)
+            size = SHADOW_GROUP_BYTES * per_row * math.ceil(self.height / SHADOW_GROUP)
+            self._buffer("_groups", size).bind_to_storage_buffer(2)
+            for name in ("groups", "pass3"):
+                self._set(progs[name].glo, "uGroupsPerRow", per_row)
+            self._set(progs["groups"].glo, "uMarch", 0)
 
     def _begin_pass(self, name, prog) -> None:
         """What a pass needs before its first tile: the barrier that makes the earlier passes' writes
@@ -269,7 +277,7 @@ class Renderer(PassPrograms):
             self.ctx.memory_barrier(moderngl.TEXTURE_FETCH_BARRIER_BIT | moderngl.FRAMEBUFFER_BARRIER_BIT
                                     | moderngl.SHADER_IMAGE_ACCESS_BARRIER_BIT | moderngl.SHADER_STORAGE_BARRIER_BIT)
             self.march_texture.use(0)
-        if prog.is_compute and name != "bundle":
+        if prog.is_compute and name not in ("bundle", "groups"):
             if name == "pass2":
                 self.march_texture.bind_to_image(0, read=False, write=True)
             else:
@@ -293,11 +301,17 @@ class Renderer(PassPrograms):
             self._set(prog.glo, "uTileEnd", b1)
             prog.glo.run(b1[0] - b0[0], b1[1] - b0[1])   # a work group per coarse tile
             return
+        if name == "groups":   # in shadow groups; one that straddles two tiles is computed by both, alike
+            q0 = (x0 // SHADOW_GROUP, y0 // SHADOW_GROUP)
+            q1 = (math.ceil(x1 / SHADOW_GROUP), math.ceil(y1 / SHADOW_GROUP))
+            self._set(prog.glo, "uTileOrigin", q0)
+            self._set(prog.glo, "uTileEnd", q1)
+            prog.glo.run(math.ceil((q1[0] - q0[0]) / PIXEL_WORK_GROUP[0]), math.ceil((q1[1] - q0[1]) / PIXEL_WORK_GROUP[1]))
+            return
         if prog.is_compute:
             self._set(prog.glo, "uTileOrigin", (x0, y0))
             self._set(prog.glo, "uTileEnd", (x1, y1))
-            gx, gy = prog.defines["WORK_GROUP_X"], prog.defines["WORK_GROUP_Y"]   # pixels per work group
-            prog.glo.run(math.ceil((x1 - x0) / gx), math.ceil((y1 - y0) / gy))
+            prog.glo.run(math.ceil((x1 - x0) / PIXEL_WORK_GROUP[0]), math.ceil((y1 - y0) / PIXEL_WORK_GROUP[1]))
             return
         fbo = self.march_fbo if name == "pass2" else self.color_fbo
         fbo.use()

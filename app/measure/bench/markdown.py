@@ -59,13 +59,13 @@ def _scene(row: dict, looks: bool) -> str:
 
 
 #: the passes a frame may run, in the order they run (app/gpu/pass_programs.py pass_builds)
-PASS_ORDER = ("pass1", "pass2", "bundle", "pass3")
+PASS_ORDER = ("pass1", "pass2", "bundle", "groups", "pass3")
 
 
 def table_markdown(result: dict) -> str:
     cfg = result["configurations"]
     looks = len({c.get("look") for c in cfg + result.get("skips", [])}) > 1
-    # pass1 to pass3 always; the shadow bundles' pass where a row ran it
+    # pass1 to pass3 always; the shadow bundles' and groups' passes where a row ran them
     passes = [k for k in PASS_ORDER if k in ("pass1", "pass2", "pass3") or any(k in c["passes_ms"] for c in cfg)]
     lines = ["### Time", "",
              "| scene | shadows | method | GPU ms/frame | GPU IQR | GPU min..max | wall ms/frame | "

@@ -43,7 +43,7 @@ class Method:
 
 #: how light 1's shadow rays can march in a bench row (app/gpu/options.py SHADOW_RAY_KINDS): each ray on its
 #: own (plain; double builds march shadow bundles, app/gpu/pass_programs.py marches_bundles) or shared
-#: by a group of pixels' leader (shaders/shadow_group.glsl)
+#: by a group of pixels' leader (shaders/shadow_groups.comp)
 SHADOW_RAYS = SHADOW_RAY_KINDS
 
 #: the shadow rays that renders march by default (Renderer without shadow-ray options)
