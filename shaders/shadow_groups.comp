@@ -38,6 +38,23 @@ uniform ivec2 uTileEnd;      // one past its last
 // Float directions put a ray's point up to a few ulps of its distance off the exact line.
 #define DIRECTION_EPSILON 1e-6
 
+// The hit point of pixel i of a group (as shade_pixel.glsl has it, to the bit): false where its ray
+// missed, its pixel is outside the image or (AO_ZERO_AT_MAX_STEPS) pass 3 paints it black.
+bool groupHit(ivec2 group, int i, out ivec2 pixel, out real3 p, out vec4 m) {
+    pixel = SHADOW_GROUP * group + ivec2(i % SHADOW_GROUP, i / SHADOW_GROUP);
+    p = real3(0.0);
+    m = vec4(0.0);
+    if (any(greaterThanEqual(pixel, uImageSize))) return false;
+    m = texelFetch(uMarch, texelOfPixel(pixel), 0);
+    p = uEye + m.x * rayDirection(imagePlane(vec2(pixel) + 0.5));
+#if defined(AO_ZERO_AT_MAX_STEPS) && !defined(DISABLE_BLACK_SKIP)
+    if (int(m.y) >= uMaxSteps) return false;     // black in pass 3 (shade.glsl): no shadow ray
+#endif
+    return m.z > 0.5;
+}
+
+// Each pixel is read twice (to find the leader, then its followers) rather than kept in arrays: an
+// array indexed by the leader's place goes to local memory.
 void main() {
     ivec2 group = uTileOrigin + ivec2(gl_GlobalInvocationID.xy);
     if (any(greaterThanEqual(group, uTileEnd))) return;
@@ -49,49 +66,38 @@ void main() {
     q.leader = -1;
     q.followers = 0;
     q.origin = q.dir = vec4(0.0);
-    // each pixel's hit point; the leader's normal
-    real3 p[GROUP_PIXELS];
-    float t[GROUP_PIXELS];
-    bool hit[GROUP_PIXELS];
-    vec4 m[GROUP_PIXELS];
-    for (int i = 0; i < GROUP_PIXELS; i++) {
-        ivec2 pixel = SHADOW_GROUP * group + ivec2(i % SHADOW_GROUP, i / SHADOW_GROUP);
-        hit[i] = false;
-        if (any(greaterThanEqual(pixel, uImageSize))) continue;
-        m[i] = texelFetch(uMarch, texelOfPixel(pixel), 0);
-        p[i] = uEye + m[i].x * rayDirection(imagePlane(vec2(pixel) + 0.5));   // as shade_pixel.glsl, to the bit
-        t[i] = m[i].x;
-        hit[i] = m[i].z > 0.5;
-#if defined(AO_ZERO_AT_MAX_STEPS) && !defined(DISABLE_BLACK_SKIP)
-        hit[i] = hit[i] && int(m[i].y) < uMaxSteps;   // black in pass 3 (shade.glsl): no shadow ray
-#endif
-    }
-    vec3 normal = vec3(0.0);
+    // the leader: the centre first, then the others in order
     const int centre = GROUP_PIXELS / 2;   // the middle pixel of an odd group
+    ivec2 pixel;
+    real3 p, pL = real3(0.0);
+    vec4 m;
+    float tL = 0.0;
+    vec3 normal = vec3(0.0);
     for (int k = 0; k < GROUP_PIXELS && q.leader < 0; k++) {
-        int i = k == 0 ? centre : (k <= centre ? k - 1 : k);   // the centre first, then the others in order
-        if (!hit[i]) continue;
-        ivec2 pixel = SHADOW_GROUP * group + ivec2(i % SHADOW_GROUP, i / SHADOW_GROUP);
-        vec3 n = calculateNormal(p[i], t[i], rayDirection(imagePlane(vec2(pixel) + 0.5)), m[i].w);
+        int i = k == 0 ? centre : (k <= centre ? k - 1 : k);
+        if (!groupHit(group, i, pixel, p, m)) continue;
+        vec3 n = calculateNormal(p, m.x, rayDirection(imagePlane(vec2(pixel) + 0.5)), m.w);
 #ifndef DISABLE_SHADOW_SKIP
-        if (!(max(dot(n, normalize(uLightPosition[0] - vec3(p[i]))), 0.0) > 0.0)) continue;   // as shade.glsl
+        if (!(max(dot(n, normalize(uLightPosition[0] - vec3(p))), 0.0) > 0.0)) continue;   // as shade.glsl
 #endif
         q.leader = i;
+        pL = p;
+        tL = m.x;
         normal = n;
     }
     ShadowRay ray;
-    int leader = q.leader;
-    if (leader >= 0 && shadowRay(p[leader], normal, uAlpha * t[leader], ray)) {
+    if (q.leader >= 0 && shadowRay(pL, normal, uAlpha * tL, ray)) {
+        // the followers: the other hit pixels near the leader
         float offset = 0.0, turn = 0.0;
         for (int i = 0; i < GROUP_PIXELS; i++) {
-            if (i == leader || !hit[i]) continue;
-            float apart = float(length(p[i] - p[leader]));
-            if (apart > FOLLOWER_REACH * t[leader] * uPixelAngle) continue;
-            offset = max(offset, apart + 2.0 * uAlpha * abs(t[i] - t[leader]));
-            turn = max(turn, length(normalize(vec3(uLightPosition[0] - p[i])) - ray.dir));
+            if (i == q.leader || !groupHit(group, i, pixel, p, m)) continue;
+            float apart = float(length(p - pL));
+            if (apart > FOLLOWER_REACH * tL * uPixelAngle) continue;
+            offset = max(offset, apart + 2.0 * uAlpha * abs(m.x - tL));
+            turn = max(turn, length(normalize(vec3(uLightPosition[0] - p)) - ray.dir));
             q.followers |= 1 << i;
         }
-        offset += 2.0 * uAlpha * t[leader] * NORMAL_SPREAD;
+        offset += 2.0 * uAlpha * tL * NORMAL_SPREAD;
         turn = turn * 1.001 + 2.0 * DIRECTION_EPSILON;
         q.origin = vec4(vec3(ray.origin), offset);
         q.dir = vec4(ray.dir, turn);
