@@ -69,8 +69,12 @@ const int MARCH_PENUMBRA = 2;    // the soft shadow's darkest penumbra term k DE
 const int MARCH_SKIPS = 4;       // jumps over parts of the ray known clear (shadow bundles, shadow groups)
 const int MARCH_COVER = 8;       // records the parts its DE balls prove clear for nearby rays (shadow groups)
 
-// MARCH_SKIPS takes up to this many parts; MARCH_COVER records up to this many
-#define MARCH_PARTS 4
+// MARCH_SKIPS takes up to this many parts, MARCH_COVER records up to this many; PartVector has a
+// component per part. Two: a shadow bundle's fine and coarse part; for the shadow groups a third and
+// a fourth part saved 1-4 % of the shadow DE evaluations at 3840 x 2160 (llvmpipe) and cost
+// registers in every shadow ray's loop.
+#define MARCH_PARTS 2
+#define PartVector vec2
 
 struct MarchHooks {
     float candidateEnd;   // MARCH_CANDIDATE: candidates count in (0, candidateEnd] only
@@ -79,17 +83,17 @@ struct MarchHooks {
     real bestD;           //   its DE
     float penumbraK;      // MARCH_PENUMBRA: k, the penumbra's sharpness
     float penumbra;       //   the smallest k DE / t so far (1: none darker)
-    vec4 skipStart;       // MARCH_SKIPS: the parts [skipStart[i], skipStop[i]) of the ray are clear
-    vec4 skipStop;
-    vec4 skipRatio;       //   the smallest DE / t within each part (for the penumbra)
+    PartVector skipStart;       // MARCH_SKIPS: the parts [skipStart[i], skipStop[i]) of the ray are clear
+    PartVector skipStop;
+    PartVector skipRatio;       //   the smallest DE / t within each part (for the penumbra)
     float coverOffset;    // MARCH_COVER: the nearby rays' points lie within coverOffset + coverTurn t
     float coverTurn;      //   of this ray's point at t (shaders/shadow_groups.comp)
-    vec4 coverBalls;      //   the DE balls merged into each recorded part (skipStart/Stop/Ratio hold them)
+    PartVector coverBalls;      //   the DE balls merged into each recorded part (skipStart/Stop/Ratio hold them)
     vec4 part;            //   the part being merged: (start, stop, ratio, balls); balls 0: none
     float coverFloor;     //   no part starts before it (a ball the nearby rays must evaluate themselves)
 };
 const MarchHooks NO_HOOKS = MarchHooks(-1.0, 3.0e38, rayReal(-1.0), real(0.0), 0.0, 1.0,
-                                       vec4(0.0), vec4(0.0), vec4(1e30), 0.0, 0.0, vec4(0.0), vec4(0.0), 0.0);
+                                       PartVector(0.0), PartVector(0.0), PartVector(1e30), 0.0, 0.0, PartVector(0.0), vec4(0.0), 0.0);
 
 // MARCH_CANDIDATE: the evaluated point (t, d) of a ray that did not hit, kept if it is the point of
 // smallest DE / t so far (Keinert et al., "Enhanced Sphere Tracing", 2014: the best candidate).

@@ -40,7 +40,8 @@ float shadowCalc(real3 p, vec3 normal, float hitThreshold, ShadowHint hint) {
         // the bundles' parts of this ray in its own parameter (the ray from origin along dir is the
         // bundles' line from p to the light, moved by origin - p); past tEnd where clear to the end
         h.skipStart = hint.start * ray.lightDistance;
-        h.skipStop = mix(hint.stop * ray.lightDistance, vec4(ray.tEnd + 1.0), greaterThanEqual(hint.stop, vec4(1.0)));
+        h.skipStop = mix(hint.stop * ray.lightDistance, PartVector(ray.tEnd + 1.0),
+                         greaterThanEqual(hint.stop, PartVector(1.0)));
     }
     float tStop;
     return shadowLight(ray, SHADOW_HOOKS, h, tStop);   // shadow_ray.glsl

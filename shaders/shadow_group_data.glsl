@@ -9,14 +9,14 @@
 #define GROUP_PIXELS (SHADOW_GROUP * SHADOW_GROUP)
 
 struct ShadowGroup {
-    vec4 start, stop, ratio;   // parts [start, stop) of a follower's ray known clear, in its own
-                               // parameter, and the smallest DE / t a follower can have in each
+    vec4 origin;               // the leader's ray: its origin, and the parts hold for a ray whose
+    vec4 dir;                  // origin is within origin.w of it and direction within dir.w of dir.xyz
+    PartVector start, stop, ratio;   // parts [start, stop) of a follower's ray known clear, in its
+                                     // own parameter, and the smallest DE / t a follower can have in each
     float light;               // the leader's shadow
     float blockedAt;           // where the leader's ray hit (0: it did not)
     int leader;                // the leader's place in the group, x + SHADOW_GROUP y (-1: none)
     int followers;             // bit i: pixel i of the group may be a follower
-    vec4 origin;               // the leader's ray: its origin, and the parts hold for a ray whose
-    vec4 dir;                  // origin is within origin.w of it and direction within dir.w of dir.xyz
 };
 layout(std430, binding = 2) buffer ShadowGroups { ShadowGroup shadowGroups[]; };
 uniform int uGroupsPerRow;

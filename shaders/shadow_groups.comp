@@ -59,8 +59,8 @@ void main() {
     ivec2 group = uTileOrigin + ivec2(gl_GlobalInvocationID.xy);
     if (any(greaterThanEqual(group, uTileEnd))) return;
     ShadowGroup q;
-    q.start = q.stop = vec4(0.0);
-    q.ratio = vec4(1e30);
+    q.start = q.stop = PartVector(0.0);
+    q.ratio = PartVector(1e30);
     q.light = 1.0;
     q.blockedAt = 0.0;
     q.leader = -1;

@@ -1,6 +1,7 @@
 #ifndef SHADOW_HINT_GLSL
 #define SHADOW_HINT_GLSL
-// What pass 3 knows of light 0's shadow ray before marching it (shade.glsl shadowCalc):
+// What pass 3 knows of light 0's shadow ray before marching it (shade.glsl shadowCalc).
+// Requires: march.glsl (MARCH_PARTS, PartVector).
 //   start, stop, ratio  up to MARCH_PARTS parts [start[k], stop[k]) of the ray known clear, with the
 //                       smallest DE / distance seen in each (soft shadows); the ray jumps over them
 //                       without spending any of its own steps there. Shadow bundles
@@ -15,8 +16,8 @@
 //                       was blocked there); no proof of the contrary, the ray marches as if it were 0
 // NO_SHADOW_HINT: nothing known.
 struct ShadowHint {
-    vec4 start; vec4 stop; vec4 ratio; bool alongTheWay; vec4 near; vec4 nearDir; float known; float witness;
+    PartVector start; PartVector stop; PartVector ratio; bool alongTheWay; vec4 near; vec4 nearDir; float known; float witness;
 };
-const ShadowHint NO_SHADOW_HINT = ShadowHint(vec4(0.0), vec4(0.0), vec4(1e30), false, vec4(-1.0), vec4(-1.0),
+const ShadowHint NO_SHADOW_HINT = ShadowHint(PartVector(0.0), PartVector(0.0), PartVector(1e30), false, vec4(-1.0), vec4(-1.0),
                                              -1.0, 0.0);
 #endif
