@@ -16,7 +16,6 @@ struct ShadowGroup {
     float light;               // the leader's shadow
     float blockedAt;           // where the leader's ray hit (0: it did not)
     int leader;                // the leader's place in the group, x + SHADOW_GROUP y (-1: none)
-    int followers;             // bit i: pixel i of the group may be a follower
 };
 layout(std430, binding = 2) buffer ShadowGroups { ShadowGroup shadowGroups[]; };
 uniform int uGroupsPerRow;
@@ -32,7 +31,7 @@ ShadowHint shadowHintOfGroup(ivec2 pixel) {
     int leader = shadowGroups[g].leader;
     if (place == leader) {
         hint.known = shadowGroups[g].light;
-    } else if ((shadowGroups[g].followers & (1 << place)) != 0) {
+    } else if (leader >= 0) {
         hint.start = shadowGroups[g].start;
         hint.stop = shadowGroups[g].stop;
         hint.ratio = shadowGroups[g].ratio;

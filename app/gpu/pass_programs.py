@@ -23,7 +23,7 @@ BUNDLE_TILE = 8
 BUNDLE_COARSE = 8
 #: side of the pixel groups whose shadow rays share their leader's (shaders/shadow_groups.comp)
 SHADOW_GROUP = 3
-#: bytes per group in its buffer (shaders/shadow_group_data.glsl: 2 vec4, 3 vec2, 4 scalars, std430's
+#: bytes per group in its buffer (shaders/shadow_group_data.glsl: 2 vec4, 3 vec2, 3 scalars, std430's
 #: rounding to 16)
 SHADOW_GROUP_BYTES = 80
 
