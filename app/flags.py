@@ -26,6 +26,7 @@ def add_scene_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--shadows", action=argparse.BooleanOptionalAction, default=None,
                    help="hard shadow of light 1")
     shading.add_arguments(p)      # --ao, --exhausted, --refine-hits
+    shading.add_shadow_rays_argument(p)
     for spec in PARAMETERS.values():
         p.add_argument(flag_name(spec.name), dest=spec.name, metavar=spec.kind.__name__.upper(),
                        help=f"{spec.meaning} [{spec.thesis_name}; {spec.low}..{spec.high}, default {spec.default}]")
@@ -83,6 +84,7 @@ def scene_from_args(args) -> Scene:
                  height=args.height if args.height is not None else scene.height, fractal=scene.fractal,
                  look=look_from_args(args, scene.look),
                  **{"ao": scene.ao, "exhausted": scene.exhausted, "refine_hits": scene.refine_hits,
+                    "shadow_rays": scene.shadow_rays,
                     **shading.overrides(args)})
 
 

@@ -294,8 +294,8 @@ REMOVED_NAMES = (
     "--shadow-bundles", "shift+h",
     # the double build's measurement defines
     "FLOAT_RAY_PARAMETER", "FLOAT_LOG", "FLOAT_NORMAL_OFFSET", "FLOAT_SHADOW_ORIGIN",
-    # bench options and the suite that went with them
-    "--shadow-rays", "--suite shadow-rays", "--refill-model",
+    # bench options and the suite that went with them (--shadow-rays came back for shared shadow rays)
+    "--suite shadow-rays", "--refill-model",
 )
 
 #: the bench/ scripts that the suites replaced, deleted (git history keeps each)

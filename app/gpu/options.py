@@ -14,10 +14,6 @@ from app.gpu.specialisation import DE_KINDS
 
 #: how passes 2 and 3 run: full-screen fragment passes (the thesis' design) or compute passes
 PASS_TYPES = ("fragment", "compute")
-#: how light 0's shadow rays march in float builds (double builds march shadow bundles,
-#: app/gpu/pass_programs.py): each on its own ("plain"), or shared: a leader per 3 x 3 group of pixels
-#: whose march proves parts of the others' rays clear ("shared", shaders/shadow_groups.comp)
-SHADOW_RAY_KINDS = ("plain", "shared")
 #: the precisions a renderer builds; `--precision auto` is resolved to one of them by its caller
 #: (app/gpu/precision_choice.py)
 BUILD_PRECISIONS = ("float", "double")
@@ -33,8 +29,6 @@ class RenderOptions:
     fixed_iterations: bool = True
     #: positions, ray parameters and the DE in float32 or double (PRECISION_DOUBLE, the deep zooms')
     precision: str = "float"
-    #: light 0's shadow rays in float builds: SHADOW_RAY_KINDS
-    shadow_rays: str = "plain"
     #: benchmark builds: every pass counts its DE evaluations and iterations per pixel (COUNT_DE_EVALUATIONS)
     count_de_evaluations: bool = False
     #: more defines for every program, as (name, value) pairs sorted by name (the bench's DISABLE_*_SKIP)
@@ -45,8 +39,6 @@ class RenderOptions:
             raise ValueError(f"passes must be one of {PASS_TYPES}, got {self.passes!r}")
         if self.de not in DE_KINDS:
             raise ValueError(f"de must be one of {DE_KINDS}, got {self.de!r}")
-        if self.shadow_rays not in SHADOW_RAY_KINDS:
-            raise ValueError(f"shadow_rays must be one of {SHADOW_RAY_KINDS}, got {self.shadow_rays!r}")
         if self.precision not in BUILD_PRECISIONS:
             raise ValueError(f"precision must be one of {BUILD_PRECISIONS}, got {self.precision!r}")
         for name in ("fixed_iterations", "count_de_evaluations"):

@@ -67,7 +67,7 @@ def pass_builds(scene: Scene, options: RenderOptions) -> dict[str, tuple[dict, d
     march = {**common, **ray_end, "ACCELERATED": accelerated,
              "ACCELERATION_BLOCK_SIZE": block if accelerated else None}
     bundles = scene.shadows and marches_bundles(options.precision)
-    shared = scene.shadows and not bundles and options.shadow_rays == "shared"
+    shared = scene.shadows and not bundles and scene.shadow_rays == "shared"   # app/model/shading.py
     shadow_steps = shadow_step_factor(options.precision)
     shade = {**common, **shading, "SHADOWS": scene.shadows, "SHADOW_BUNDLES": bundles,
              "SHADOW_GROUPS": shared, "SHADOW_GROUP": SHADOW_GROUP if shared else None,

@@ -52,6 +52,12 @@ SHADER_DEFINES = (
                  "point of smallest DE / t (`exhausted_best.glsl`; pass 1 hands pass 2 its primary's)"),
     ShaderDefine("HIT_REFINE", "the scene's `refine_hits`",
                  "a hit marches on to DE < alpha t / 256, at most 64 more evaluations (`hit_refine.glsl`)"),
+    ShaderDefine("SHADOW_GROUPS", "the scene's `shadow_rays`: shared, where it has shadows, in a float build",
+                 "pass 3 reads each pixel's shadow group: the leader's shadow itself, or for a follower the parts "
+                 "of its ray the leader's march proved clear (`shadow_group_data.glsl`; the groups' pass "
+                 "`shadow_groups.comp` marches the leaders)"),
+    ShaderDefine("SHADOW_GROUP", "with SHADOW_GROUPS: `SHADOW_GROUP` = 3 (`app/gpu/pass_programs.py`)",
+                 "the side of a shadow group, in pixels"),
     ShaderDefine("ORBIT_TRAP_COLOUR", "the look's `orbit_trap`",
                  "the surface colour from the hit point's orbit trap (`orbit_trap.glsl`)"),
     ShaderDefine("SOFT_SHADOWS", "the look's `soft_shadows`, where the scene has shadows",

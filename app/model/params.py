@@ -18,7 +18,8 @@ from app.model.parameters import BLOCK_SIZES, METHODS, PARAMETERS, PIXEL_WORK_GR
 
 from app.model.fractals import FRACTALS
 from app.model.look import look_from_json
-from app.model.shading import DEFAULT_AO, DEFAULT_EXHAUSTED, check_ao, check_exhausted, check_refine_hits
+from app.model.shading import (DEFAULT_AO, DEFAULT_EXHAUSTED, DEFAULT_SHADOW_RAYS, check_ao, check_exhausted,
+                                check_refine_hits, check_shadow_rays)
 
 SCENE_DIR = Path(__file__).parent / "scenes"
 
@@ -76,12 +77,14 @@ class Scene:
     ao: str = DEFAULT_AO                  # app/model/shading.py: AO_MODES
     exhausted: str = DEFAULT_EXHAUSTED    # app/model/shading.py: EXHAUSTED_RULES
     refine_hits: bool = False             # app/model/shading.py
+    shadow_rays: str = DEFAULT_SHADOW_RAYS   # app/model/shading.py: SHADOW_RAYS
     look: object = None   # app/model/look.py's Look (shading features, antialiasing); None: the thesis look
 
     def __post_init__(self):
         check_ao(self.ao)
         check_exhausted(self.exhausted)
         check_refine_hits(self.refine_hits)
+        check_shadow_rays(self.shadow_rays)
         if self.fractal not in FRACTALS:
             raise ParameterError(f"fractal must be one of {', '.join(FRACTALS)}, got {short_repr(self.fractal)}")
         if self.method not in METHODS:
@@ -117,7 +120,7 @@ def parse_vector(value, name: str) -> tuple[float, float, float]:
 
 
 SCENE_KEYS = ("name", "description", "camera", "lights", "params", "method", "shadows", "width", "height", "fractal",
-              "look", "ao", "exhausted", "refine_hits")
+              "look", "ao", "exhausted", "refine_hits", "shadow_rays")
 CAMERA_KEYS = ("eye", "target", "up", "fov")
 LIGHT_KEYS = ("position", "color")
 
@@ -171,7 +174,7 @@ def scene_from_dict(d: dict, name: str = "custom") -> Scene:
 def _scene_from_dict(d, name: str) -> Scene:
     d = _object(d, "the file", SCENE_KEYS)
     kw = {}
-    for key in ("name", "description", "method", "fractal", "ao", "exhausted"):
+    for key in ("name", "description", "method", "fractal", "ao", "exhausted", "shadow_rays"):
         if key in d:
             if not isinstance(d[key], str):
                 raise ParameterError(f"{key} must be a string, got {short_repr(d[key])}")

@@ -1,5 +1,6 @@
-"""Three shading choices of a scene that the acceleration must not show through (issue 12, section 2):
-the ambient-occlusion term, what an exhausted view ray (out of its max steps) shows, and where a hit is.
+"""The shading choices of a scene: three that the acceleration must not show through (issue 12, section 2),
+the ambient-occlusion term, what an exhausted view ray (out of its max steps) shows, and where a hit is;
+and how light 1's shadow rays march.
 
     ao          steps  Eq. 5.1's 1 - steps / max steps, the thesis look. A pixel's step count depends
                        on where its march started, so accel's blocks show in it.
@@ -13,6 +14,10 @@ the ambient-occlusion term, what an exhausted view ray (out of its max steps) sh
     refine_hits False  a hit is where the march first found DE < alpha t (Eq. 5.4).
                 True   the march goes on to DE < alpha t / 256 (at most 64 more DE evaluations), so
                        that accel and classic shade nearly the same point (shaders/hit_refine.glsl).
+    shadow_rays plain  every shadow ray marches on its own.
+                shared the leader of each 3 x 3 group of pixels marches its ray first and records the
+                       parts its DE balls prove clear for rays near it; the others skip them
+                       (shaders/shadow_groups.comp; float builds: double ones march shadow bundles).
 
 All are compiled in (`shading_defines`) and are part of every program's cache key. docs/ao.md
 derives them and gives the measurements that chose the defaults.
@@ -25,6 +30,10 @@ import argparse
 from app.model.parameters import ParameterError, short_repr
 
 AO_MODES = ("steps", "de", "none")
+SHADOW_RAYS = ("plain", "shared")
+#: plain: shared rays are 0.87x the frame time at 4K in cave but 1.13x at front and back (one H100,
+#: docs/rendering/shadows.md "Shared shadow rays")
+DEFAULT_SHADOW_RAYS = "plain"
 EXHAUSTED_RULES = ("miss", "best")
 #: steps: the DE term costs ~5 more DE evaluations per pixel and leaves accel-vs-classic FLIP as it is
 #: (docs/ao.md)
@@ -54,6 +63,12 @@ def check_refine_hits(value) -> bool:
     return value
 
 
+def check_shadow_rays(value) -> str:
+    if value not in SHADOW_RAYS:
+        raise ParameterError(f"shadow_rays must be one of {', '.join(SHADOW_RAYS)}, got {short_repr(value)}")
+    return value
+
+
 def shading_defines(scene) -> dict:
     """The defines of the scene's AO mode (pass 3), exhausted-ray rule (passes 1 and 2) and hit
     refinement (pass 2)."""
@@ -74,6 +89,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "accel and classic shade the same point (scene's default: off)")
 
 
+def add_shadow_rays_argument(parser: argparse.ArgumentParser) -> None:
+    """--shadow-rays (render, view, animate; bench takes a list of kinds to run side by side)."""
+    parser.add_argument("--shadow-rays", choices=SHADOW_RAYS, default=None,
+                        help="how light 1's shadow rays march: plain (each on its own) or shared (a leader per "
+                             "3 x 3 pixels whose march the others reuse; faster where shadows are deep, as in "
+                             "cave; scene's default: plain)")
+
+
 def overrides(args) -> dict:
     """The Scene fields that --ao / --exhausted / --refine-hits set (only those given)."""
     out = {}
@@ -83,6 +106,8 @@ def overrides(args) -> dict:
         out["exhausted"] = args.exhausted
     if getattr(args, "refine_hits", None) is not None:
         out["refine_hits"] = args.refine_hits
+    if getattr(args, "shadow_rays", None) is not None:
+        out["shadow_rays"] = args.shadow_rays
     return out
 
 

@@ -187,6 +187,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     flags.add_ray_argument(p, "frames")
     add_look_arguments(p)   # app/model/look.py: the look of every frame (default: artist, as render)
     shading.add_arguments(p)   # --ao, --exhausted, --refine-hits for every frame
+    shading.add_shadow_rays_argument(p)
     add_precision_argument(p)  # per frame: auto is double where float32 runs out
 
 

@@ -78,7 +78,7 @@ class HotReload:
             self.method = new.method
         if new.shadows != old.shadows:
             self.shadows = new.shadows
-        for key in ("ao", "exhausted", "refine_hits"):   # app/model/shading.py
+        for key in ("ao", "exhausted", "refine_hits", "shadow_rays"):   # app/model/shading.py
             if getattr(new, key) != getattr(old, key):
                 setattr(self, key, getattr(new, key))
         if new.look != old.look:

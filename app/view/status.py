@@ -40,7 +40,8 @@ class Status:
                      lights=[Light(tuple(l.position), tuple(l.color)) for l in self.lights],
                      params=self.params, method=self.method, shadows=self.shadows,
                      width=max(fw, 1), height=max(fh, 1), fractal=self.fractal, look=self.look,
-                     ao=self.ao, exhausted=self.exhausted, refine_hits=self.refine_hits)
+                     ao=self.ao, exhausted=self.exhausted, refine_hits=self.refine_hits,
+                     shadow_rays=self.shadow_rays)
 
     def _render_key(self, scene: Scene) -> str:
         d = scene.to_dict()

@@ -60,8 +60,9 @@ class Viewer(Input, Status, HotReload, Captures, Refining):
         self.nav = Navigator.from_camera(scene.camera)
         self.lights = [Light(tuple(l.position), tuple(l.color)) for l in scene.lights]
         self.params, self.method, self.shadows, self.look = scene.params, scene.method, scene.shadows, scene.look
-        # app/model/shading.py; set by --ao, --exhausted, --refine-hits or the scene file
+        # app/model/shading.py; set by --ao, --exhausted, --refine-hits, --shadow-rays or the scene file
         self.ao, self.exhausted, self.refine_hits = scene.ao, scene.exhausted, scene.refine_hits
+        self.shadow_rays = scene.shadow_rays
         self.vsync, self.auto_orbit = vsync, False
         self.deep = DeepZoomState(precision, scene)   # --precision (app/view/deep_zoom.py)
         # keys n / shift+n: the camera path file, and (Flight, start time) while it plays

@@ -36,7 +36,7 @@ def test_missing_include_names_the_includer(shader_copy):
 
 
 @pytest.mark.parametrize("file,line_no,passes", [
-    ("fractals/mandelbulb_de.glsl", 13, "compute"), ("fractals/bulb_power.glsl", 54, "compute"), ("shade.glsl", 14, "compute"),
+    ("fractals/mandelbulb_de.glsl", 13, "compute"), ("fractals/bulb_power.glsl", 54, "compute"), ("shade.glsl", 12, "compute"),
     ("march_pixel.glsl", 12, "compute"), ("march_pass.comp", 20, "compute"), ("march_pass.frag", 19, "fragment")])
 def test_compile_error_reports_file_and_line(ctx, shader_copy, file, line_no, passes):
     """A syntax error on a known line of an included file is reported as shaders/FILE:LINE."""

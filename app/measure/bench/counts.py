@@ -10,9 +10,11 @@ ceiling (the probe's iterations per second, app/measure/ceiling.py) are the fast
 
 from __future__ import annotations
 
+import dataclasses
+
 from app.measure.bench.markdown import fnum
 from app.measure.bench.measure import de_per_pixel
-from app.measure.bench.methods import SHADOW_RAYS, configure, look_label, parse_methods, shadow_ray_options, with_looks
+from app.measure.bench.methods import SHADOW_RAYS, configure, look_label, parse_methods, with_looks
 from app.gpu.renderer import Renderer
 from app.model.params import load_scene
 from app.progress import Steps
@@ -28,8 +30,7 @@ def measure_counts(ctx, m, out: dict) -> None:
     methods = parse_methods(",".join(m.methods))
     shadow_modes = {"both": (False, True), "on": (True,), "off": (False,)}[m.shadows]
     scenes = with_looks([load_scene(n) for n in m.scenes], list(m.looks) if m.looks else None)
-    renderers = {kind: Renderer(ctx, width, height, count_de_evaluations=True, **shadow_ray_options(kind))
-                 for kind in SHADOW_RAYS}
+    renderer = Renderer(ctx, width, height, count_de_evaluations=True)
     runs = [(s, shadows, method, kind) for s in scenes for shadows in shadow_modes for method in methods
             for kind in (SHADOW_RAYS if shadows else SHADOW_RAYS[:1])]
     progress = Steps(len(runs), m.name)
@@ -38,8 +39,7 @@ def measure_counts(ctx, m, out: dict) -> None:
     out.update(size=[width, height], rows=rows)
     try:
         for base, shadows, method, kind in runs:
-            scene = configure(base, method, shadows, width, height)
-            renderer = renderers[kind]
+            scene = dataclasses.replace(configure(base, method, shadows, width, height), shadow_rays=kind)
             renderer.render(scene)
             frame = renderer.read()
             rows.append({"scene": scene.name, "look": look_label(scene), "shadows": shadows,
@@ -49,8 +49,7 @@ def measure_counts(ctx, m, out: dict) -> None:
                          "hit_pct": 100.0 * float(frame.hit.mean())})
             progress.step(f"{scene.name} shadows {'on' if shadows else 'off'} {method.label} {kind}")
     finally:
-        for r in renderers.values():
-            r.release()
+        renderer.release()
         progress.close()
         add_shadow_costs(rows)
 

@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 
 from app.measure import metrics
-from app.measure.bench.methods import shadow_ray_options
 from app.gpu.frame_timing import time_frames
 from app.model.params import Scene
 from app.progress import Steps
@@ -60,17 +59,17 @@ class Bench:
 
     def renderer(self, counting: bool = False, define: str | None = None, build: tuple = ("compute", "auto")):
         """build: (passes, de[, shadow_rays]), as Method.build gives it; one renderer per distinct
-        build (the shadow rays default to plain; the COUNT_DE_EVALUATIONS skip is the counting
-        build)."""
+        build (the COUNT_DE_EVALUATIONS skip is the counting build). The shadow rays are the scene's
+        (configure sets them from the method), so they change no program the renderer shares."""
         if define == "COUNT_DE_EVALUATIONS":
             counting, define = True, None
         build = tuple(build) + BUILD_DEFAULTS[len(build):]
         key = (counting, define, build)
         if key not in self._renderers:
-            passes, de, shadow_rays = build
+            passes, de = build[:2]
             self._renderers[key] = self._Renderer(self.ctx, self.width, self.height, count_de_evaluations=counting,
                                                   extra_defines={define: True} if define else {},
-                                                  passes=passes, de=de, **shadow_ray_options(shadow_rays))
+                                                  passes=passes, de=de)
         return self._renderers[key]
 
     def release(self):

@@ -8,7 +8,7 @@ import itertools
 from dataclasses import dataclass
 
 from app.errors import UserError
-from app.gpu.options import SHADOW_RAY_KINDS, RenderOptions
+from app.model import shading
 from app.model.look import LOOKS, THESIS, Look, look_name, look_of
 from app.model.params import BLOCK_SIZES, METHODS, PARAMETERS, ParameterError, RenderParams, Scene
 
@@ -41,20 +41,13 @@ class Method:
         return self.passes, self.de, self.shadow_rays
 
 
-#: how light 1's shadow rays can march in a bench row (app/gpu/options.py SHADOW_RAY_KINDS): each ray on its
-#: own (plain; double builds march shadow bundles, app/gpu/pass_programs.py marches_bundles) or shared
-#: by a group of pixels' leader (shaders/shadow_groups.comp)
-SHADOW_RAYS = SHADOW_RAY_KINDS
+#: how light 1's shadow rays can march in a bench row (the scene's shadow_rays, app/model/shading.py): each
+#: ray on its own (plain; double builds march shadow bundles, app/gpu/pass_programs.py marches_bundles) or
+#: shared by a group of pixels' leader (shaders/shadow_groups.comp)
+SHADOW_RAYS = shading.SHADOW_RAYS
 
-#: the shadow rays that renders march by default (Renderer without shadow-ray options)
-SHIPPED_SHADOW_RAYS = RenderOptions().shadow_rays
-
-
-def shadow_ray_options(kind: str) -> dict:
-    """The Renderer keyword arguments of a SHADOW_RAYS kind."""
-    if kind not in SHADOW_RAYS:
-        raise ValueError(f"unknown shadow-ray kind {kind!r}")
-    return {"shadow_rays": kind}
+#: the shadow rays that scenes march by default
+SHIPPED_SHADOW_RAYS = shading.DEFAULT_SHADOW_RAYS
 
 
 def with_builds(methods: list[Method], passes: list[str], des: list[str],
@@ -120,7 +113,7 @@ def configure(scene: Scene, method: Method, shadows: bool, width: int, height: i
         params = {**params, "riding_factor": method.riding_factor}
     p = dataclasses.replace(scene.params, block=method.block, **params)
     return dataclasses.replace(scene, method=method.method, shadows=shadows, width=width, height=height,
-                               params=p)
+                               params=p, shadow_rays=method.shadow_rays)
 
 
 #: the look's shading features a bench look may add to a preset (PRESET+FEATURE, app/model/look.py)

@@ -60,7 +60,7 @@ def plan(args, default_scenes) -> Plan:
     passes = args.passes or ("compute" if args.sweep else "fragment,compute")
     methods = with_builds(parse_methods(args.methods), _choices(passes, PASS_TYPES, "--passes"),
                           _choices(args.de, DE_KINDS, "--de"),
-                          _choices(args.shadow_rays, SHADOW_RAYS, "--shadow-rays"))
+                          _choices(args.shadow_ray_kinds, SHADOW_RAYS, "--shadow-rays"))
     shadow_mode = args.shadows or ("on" if args.sweep else "both")
     pl = Plan(width, height, frames, scenes, methods, _param_overrides(args),
               {"both": [True, False], "on": [True], "off": [False]}[shadow_mode], out=Path("."))
