@@ -22,5 +22,7 @@ layout(std430, binding = 0) buffer RayAccelerators {
 
 uniform int uBlocksPerRow;   // ceil(image width / ACCELERATION_BLOCK_SIZE)
 
-// Figure 5.2: ring index by squared offset dx^2 + dy^2 from the block's centre (0..8).
-const int RING_OF_SQUARED_OFFSET[9] = int[9](0, 1, 2, -1, 3, 4, -1, -1, 5);
+// Figure 5.2: ring index by squared offset dx^2 + dy^2 from the block's centre (0, 1, 2, 4, 5 or 8).
+// Selects, not a constant array: pass 2 indexes by each pixel's offset, and an array indexed at run
+// time goes to local memory.
+int ringOfSquaredOffset(int q) { return q < 3 ? q : (q == 4 ? 3 : (q == 5 ? 4 : 5)); }

@@ -34,7 +34,7 @@ void main() {
     for (int q = 0; q < ACCELERATION_RAY_COUNT; q++) sinTheta[q] = 0.0;
     for (int dy = -H; dy <= H; dy++) {
         for (int dx = -H; dx <= H; dx++) {
-            int q = RING_OF_SQUARED_OFFSET[dx * dx + dy * dy];
+            int q = ringOfSquaredOffset(dx * dx + dy * dy);
             vec2 delta = imagePlane(centrePixel + vec2(dx, dy)) - centrePlane;
             sinTheta[q] = max(sinTheta[q], sinThetaBetween(centrePlane, delta));
         }

@@ -19,14 +19,16 @@ vec4 marchPixel(ivec2 pixel) {
         const int B = ACCELERATION_BLOCK_SIZE;
         ivec2 block = pixel / B;
         ivec2 offset = pixel - block * B - B / 2;
-        int ring = RING_OF_SQUARED_OFFSET[offset.x * offset.x + offset.y * offset.y];
-        RayAccelerationData rec = rayAccelerators[block.y * uBlocksPerRow + block.x];
-        t = rec.ridingDistance[ring];
-        steps = int(rec.ridingSteps[ring]);
+        int ring = ringOfSquaredOffset(offset.x * offset.x + offset.y * offset.y);
+        // read from the buffer at the ring's index: a copy of the record indexed at run time would
+        // go to local memory
+        int record = block.y * uBlocksPerRow + block.x;
+        t = rayAccelerators[record].ridingDistance[ring];
+        steps = int(rayAccelerators[record].ridingSteps[ring]);
 #ifdef EXHAUSTED_BEST
         // a ring that rode to the end of an exhausted primary ray's steps is shown where it rode to,
         // beside the primary's candidate: a march of its own from the eye runs out there too, mostly
-        if (steps >= uMaxSteps && rec.ridingSteps[0] == uint(EXHAUSTED_CANDIDATE_STEPS(uMaxSteps)))
+        if (steps >= uMaxSteps && rayAccelerators[record].ridingSteps[0] == uint(EXHAUSTED_CANDIDATE_STEPS(uMaxSteps)))
             steps = EXHAUSTED_CANDIDATE_STEPS(uMaxSteps);
 #endif
         if (t <= tOut)
