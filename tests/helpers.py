@@ -3,6 +3,7 @@ size, and a one-shot render. Tests import it as `helpers` (pytest puts tests/ on
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import subprocess
 import sys
@@ -35,14 +36,15 @@ def linear_to_srgb(c):
 
 
 def small_scene(name="front", size=(48, 48), **overrides) -> Scene:
-    """A built-in scene at test size, with overrides for method, shadows and parameters."""
+    """A built-in scene at test size, with overrides for its parameters and any other Scene field."""
     scene = load_scene(name)
     params = {f: getattr(scene.params, f) for f in RenderParams.__dataclass_fields__}
     params.update({k: overrides.pop(k) for k in list(overrides) if k in params})
     camera = overrides.pop("camera", scene.camera)
-    return Scene(name=scene.name, camera=camera, lights=scene.lights, params=RenderParams(**params),
-                 method=overrides.pop("method", scene.method), shadows=overrides.pop("shadows", scene.shadows),
-                 width=size[0], height=size[1], fractal=scene.fractal)
+    small = Scene(name=scene.name, camera=camera, lights=scene.lights, params=RenderParams(**params),
+                  method=overrides.pop("method", scene.method), shadows=overrides.pop("shadows", scene.shadows),
+                  width=size[0], height=size[1], fractal=scene.fractal)
+    return dataclasses.replace(small, **overrides)
 
 
 def render(ctx, scene: Scene, **kwargs):

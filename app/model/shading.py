@@ -31,9 +31,9 @@ from app.model.parameters import ParameterError, short_repr
 
 AO_MODES = ("steps", "de", "none")
 SHADOW_RAYS = ("plain", "shared")
-#: plain: shared rays are 0.87x the frame time at 4K in cave but 1.13x at front and back (one H100,
-#: docs/rendering/shadows.md "Shared shadow rays")
-DEFAULT_SHADOW_RAYS = "plain"
+#: shared: at 3840 x 2160 they take the slowest scene's frame down by more than they add to the fastest
+#: ones', for the same shadows on 99.9 % of the lit pixels (docs/rendering/shadows.md, "Shared shadow rays")
+DEFAULT_SHADOW_RAYS = "shared"
 EXHAUSTED_RULES = ("miss", "best")
 #: steps: the DE term costs ~5 more DE evaluations per pixel and leaves accel-vs-classic FLIP as it is
 #: (docs/ao.md)
@@ -94,7 +94,7 @@ def add_shadow_rays_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--shadow-rays", choices=SHADOW_RAYS, default=None,
                         help="how light 1's shadow rays march: plain (each on its own) or shared (a leader per "
                              "3 x 3 pixels whose march the others reuse; faster where shadows are deep, as in "
-                             "cave; scene's default: plain)")
+                             "cave; scene's default: shared)")
 
 
 def overrides(args) -> dict:

@@ -6,6 +6,8 @@ import json
 
 import pytest
 
+from app.measure.bench.methods import SHIPPED_SHADOW_RAYS
+
 from app.measure.bench import targets
 from app.measure.bench.targets import TARGETS, check
 from app.cli import main
@@ -16,7 +18,7 @@ SCENES = ("front", "broccolis", "cave", "back")
 
 def table_row(scene, method, ms, de, look=DEFAULT_LOOK, shadows=True, **kw):
     return {"scene": scene, "look": look, "shadows": shadows, "method": method, "passes": "compute", "de": "auto",
-            "shadow_rays": "plain", "total_ms": {"median": ms, "n": 10 if ms else 0}, "de_per_pixel": {"total": de},
+            "shadow_rays": SHIPPED_SHADOW_RAYS, "total_ms": {"median": ms, "n": 10 if ms else 0}, "de_per_pixel": {"total": de},
             **kw}
 
 
@@ -41,6 +43,7 @@ def folder(tmp_path):
     ms_4k = {"front": 1.5, "broccolis": 0.9, "cave": 3.0, "back": None}       # back: no trusted GPU time
     write(tmp_path, "4k", {"configurations": [table_row(s, "accel3", ms, 10.0) for s, ms in ms_4k.items()]
                            + [table_row("cave", "accel3", 0.1, 10.0, look="thesis"),     # another look: not read
+                              table_row("cave", "accel3", 0.1, 10.0, shadow_rays="other"),  # not the shipped rays
                               table_row("cave", "classic", 0.2, 10.0)]})
     write(tmp_path, "ceiling", {"ceiling": {"auto": {"saturated_iterations": 200e9},
                                             "trig": {"saturated_iterations": 900e9}}})

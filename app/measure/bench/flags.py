@@ -46,9 +46,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--de", default="auto",
                         help="DE kinds to run side by side (auto: trig-free for integer powers; trig: Listing "
                              "2.1's trigonometry; default auto)")
-    parser.add_argument("--shadow-rays", dest="shadow_ray_kinds", default="plain",
+    parser.add_argument("--shadow-rays", dest="shadow_ray_kinds", default=shading.DEFAULT_SHADOW_RAYS,
                         help="light 1's shadow rays to run side by side (plain: each on its own; shared: a "
-                             "leader's per 3 x 3 group of pixels; default plain)")
+                             f"leader's per 3 x 3 group of pixels; default {shading.DEFAULT_SHADOW_RAYS})")
     parser.add_argument("--no-ceiling", dest="ceiling", action="store_false",
                         help="table mode: skip the DE-throughput probe (the ceiling the frames are compared with)")
     parser.add_argument("--no-skips", dest="skips", action="store_false", help="table mode: omit the skip timings")

@@ -34,7 +34,7 @@ class Method:
     riding_factor: float | None = None
     passes: str = "compute"
     de: str = "auto"
-    shadow_rays: str = "plain"
+    shadow_rays: str = shading.DEFAULT_SHADOW_RAYS
 
     @property
     def build(self) -> tuple[str, str, str]:
@@ -51,7 +51,7 @@ SHIPPED_SHADOW_RAYS = shading.DEFAULT_SHADOW_RAYS
 
 
 def with_builds(methods: list[Method], passes: list[str], des: list[str],
-                shadow_rays: list[str] = ("plain",)) -> list[Method]:
+                shadow_rays: list[str] = (shading.DEFAULT_SHADOW_RAYS,)) -> list[Method]:
     """Every method once per pass type, DE kind and shadow-ray kind; labels gain
     /PASSES/DE/SHADOW_RAYS where there is a choice."""
     out = []

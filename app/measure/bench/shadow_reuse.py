@@ -21,6 +21,8 @@ beside the model's: the model counts what the renderer marches.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from app.gpu.pass_programs import shadow_step_factor
@@ -63,7 +65,8 @@ def measure_shadow_reuse(ctx, m, out: dict) -> None:
     try:
         for base in scenes:
             for method in methods:
-                scene = configure(base, method, True, width, height)
+                # plain shadow rays: the model's (app/reference/shadow_reuse.py)
+                scene = dataclasses.replace(configure(base, method, True, width, height), shadow_rays="plain")
                 dark = configure(base, method, False, width, height)
                 renderer.render(dark)
                 without = renderer.read()

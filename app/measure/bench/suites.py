@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
+from app.model import shading
 from app.model.look import DEFAULT_LOOK
 
 #: the thesis' benchmark views, the deep zooms, and every built-in scene
@@ -51,7 +52,7 @@ class Measurement:
     precision: str = "auto"
     passes: tuple[str, ...] = ("compute",)
     de: tuple[str, ...] = ("auto",)
-    shadow_rays: tuple[str, ...] = ("plain",)
+    shadow_rays: tuple[str, ...] = (shading.DEFAULT_SHADOW_RAYS,)
     frames: int = 10
     samples: int = 1
     flip: bool = True

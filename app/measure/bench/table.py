@@ -88,9 +88,9 @@ def ceiling_key(de: str, precision: str = "float") -> str:
 
 
 def shadow_rays_run(asked: str, precision: str) -> str:
-    """The shadow rays a row's frame marched: plain ones are bundles in double builds
-    (app/gpu/pass_programs.py marches_bundles)."""
-    return "bundles" if asked == "plain" and marches_bundles(precision) else asked
+    """The shadow rays a row's frame marched: bundles in double builds whatever was asked (plain or
+    shared: app/gpu/pass_programs.py marches_bundles)."""
+    return "bundles" if marches_bundles(precision) else asked
 
 
 def measure_ceiling(ctx, scene: Scene, params: dict, des: list[str], precisions=("float",), probe=None) -> dict:

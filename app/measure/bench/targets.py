@@ -173,6 +173,10 @@ TARGETS = (
            "shadow rays, 0.5x plain shadow rays', single frame, accel3, default look, every scene", ISSUE_26,
            (("scene", SCENES), ("method", "accel3"), ("look", DEFAULT_LOOK), ("shadows", True),
             ("shadow_rays", SHIPPED_SHADOW_RAYS))),
+    Target("counts", "counts-4k", "shadow_de_vs_plain", 0.5, "<=", "shadow DE evaluations per pixel of the shipped "
+           "shadow rays at 3840 x 2160, 0.5x plain shadow rays', single frame, accel3, default look, every scene",
+           ISSUE_26, (("scene", SCENES), ("method", "accel3"), ("look", DEFAULT_LOOK), ("shadows", True),
+                      ("shadow_rays", SHIPPED_SHADOW_RAYS))),
     Target("counts", "shadow-reuse", "reuse_floor", 0.2, "<=", "shadow DE evaluations per frame in a flight with "
            "the light fixed, 0.2x plain shadow rays': the floor of any certified reuse of cached rays half a pixel "
            "footprint away, the default look's penumbra known to 1/255 (met: not ruled out; missed: out of reach), "
