@@ -15,7 +15,7 @@ from app.gpu.shaders import ShaderError
 from app.gpu.specialisation import de_defines
 from app.model.look import look_defines, look_of
 from app.model.params import PIXEL_WORK_GROUP, WORK_GROUP, Scene
-from app.model.shading import shading_defines
+from app.model.shading import shading_defines, shadow_rays_of
 
 #: side of the pixel tiles that share one shadow bundle, and of the coarse tiles in fine tiles
 #: (shaders/shadow_bundle.comp)
@@ -67,7 +67,7 @@ def pass_builds(scene: Scene, options: RenderOptions) -> dict[str, tuple[dict, d
     march = {**common, **ray_end, "ACCELERATED": accelerated,
              "ACCELERATION_BLOCK_SIZE": block if accelerated else None}
     bundles = scene.shadows and marches_bundles(options.precision)
-    shared = scene.shadows and not bundles and scene.shadow_rays == "shared"   # app/model/shading.py
+    shared = scene.shadows and not bundles and shadow_rays_of(scene) == "shared"   # app/model/shading.py
     shadow_steps = shadow_step_factor(options.precision)
     shade = {**common, **shading, "SHADOWS": scene.shadows, "SHADOW_BUNDLES": bundles,
              "SHADOW_GROUPS": shared, "SHADOW_GROUP": SHADOW_GROUP if shared else None,

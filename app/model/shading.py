@@ -18,6 +18,8 @@ and how light 1's shadow rays march.
                 shared the leader of each 3 x 3 group of pixels marches its ray first and records the
                        parts its DE balls prove clear for rays near it; the others skip them
                        (shaders/shadow_groups.comp; float builds: double ones march shadow bundles).
+                auto   shared in frames of SHARED_FROM_PIXELS or more, plain in smaller ones. The
+                       default.
 
 All are compiled in (`shading_defines`) and are part of every program's cache key. docs/ao.md
 derives them and gives the measurements that chose the defaults.
@@ -30,10 +32,15 @@ import argparse
 from app.model.parameters import ParameterError, short_repr
 
 AO_MODES = ("steps", "de", "none")
-SHADOW_RAYS = ("plain", "shared")
-#: shared: at 3840 x 2160 they take the slowest scene's frame down by more than they add to the fastest
-#: ones', for the same shadows on 99.9 % of the lit pixels (docs/rendering/shadows.md, "Shared shadow rays")
-DEFAULT_SHADOW_RAYS = "shared"
+#: how shadow rays can march; "auto" picks one of them by the frame's size
+SHADOW_RAY_KINDS = ("plain", "shared")
+SHADOW_RAYS = ("auto",) + SHADOW_RAY_KINDS
+DEFAULT_SHADOW_RAYS = "auto"
+#: auto's threshold: on one H100 shared rays took 3840 x 2160 frames of cave 0.87x and broccolis 0.98x
+#: plain rays' time (front and back 1.13x), and every smaller frame measured (960 x 960, 1920 x 1080,
+#: 2560 x 1440: 0.97-1.22x) longer, where the leaders' pass has too few rays to fill the GPU
+#: (docs/rendering/shadows.md, "Shared shadow rays")
+SHARED_FROM_PIXELS = 3840 * 2160
 EXHAUSTED_RULES = ("miss", "best")
 #: steps: the DE term costs ~5 more DE evaluations per pixel and leaves accel-vs-classic FLIP as it is
 #: (docs/ao.md)
@@ -69,6 +76,13 @@ def check_shadow_rays(value) -> str:
     return value
 
 
+def shadow_rays_of(scene) -> str:
+    """The shadow rays a scene's frames march: its shadow_rays, with auto resolved by its size."""
+    if scene.shadow_rays != "auto":
+        return scene.shadow_rays
+    return "shared" if scene.width * scene.height >= SHARED_FROM_PIXELS else "plain"
+
+
 def shading_defines(scene) -> dict:
     """The defines of the scene's AO mode (pass 3), exhausted-ray rule (passes 1 and 2) and hit
     refinement (pass 2)."""
@@ -92,9 +106,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def add_shadow_rays_argument(parser: argparse.ArgumentParser) -> None:
     """--shadow-rays (render, view, animate; bench takes a list of kinds to run side by side)."""
     parser.add_argument("--shadow-rays", choices=SHADOW_RAYS, default=None,
-                        help="how light 1's shadow rays march: plain (each on its own) or shared (a leader per "
-                             "3 x 3 pixels whose march the others reuse; faster where shadows are deep, as in "
-                             "cave; scene's default: shared)")
+                        help="how light 1's shadow rays march: plain (each on its own), shared (a leader per "
+                             "3 x 3 pixels whose march the others reuse; faster in large frames where shadows "
+                             "are deep, as in cave) or auto (shared from 3840 x 2160 up; the scene's default)")
 
 
 def overrides(args) -> dict:

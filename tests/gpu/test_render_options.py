@@ -51,16 +51,15 @@ def test_programs_are_cached_by_options_files_and_defines(ctx):
     r = Renderer(ctx, 16, 16)
     try:
         first = r.programs_for(scene)
-        assert set(first) == {"pass1", "pass2", "groups", "pass3"}   # shared shadow rays, the default
-        assert r.programs_for(scene) == first and len(r._programs) == 4
+        assert r.programs_for(scene) == first and len(r._programs) == 3
         assert all(isinstance(k, ProgramKey) and k.options == r.options for k in r._programs)
         r.precision = "double"
         double = r.programs_for(scene)
         assert set(double) == {"pass1", "pass2", "bundle", "pass3"}
         assert all(p.defines["PRECISION_DOUBLE"] for p in double.values())
-        assert len(r._programs) == 4 + 4
+        assert len(r._programs) == 3 + 4
         r.precision = "float"
-        assert r.programs_for(scene) == first and len(r._programs) == 8
+        assert r.programs_for(scene) == first and len(r._programs) == 7
         twin = r.sibling(32, 32)
         assert twin.options == r.options and twin.programs_for(scene) == first
         twin.release()
@@ -70,10 +69,13 @@ def test_programs_are_cached_by_options_files_and_defines(ctx):
 
 def test_pass_builds_are_the_passes_a_frame_runs():
     """pass_builds needs no GL: which programs, in the order they run, and the options' defines apart."""
-    classic, accel = (small_scene("front", method=m, shadows=True, shadow_rays="plain") for m in ("classic", "accel"))
+    classic, accel = (small_scene("front", method=m, shadows=True) for m in ("classic", "accel"))
     assert list(pass_builds(classic, RenderOptions())) == ["pass2", "pass3"]
     assert list(pass_builds(accel, RenderOptions())) == ["pass1", "pass2", "pass3"]
     assert list(pass_builds(accel, RenderOptions(precision="double"))) == ["pass1", "pass2", "bundle", "pass3"]
+    # auto (the default) is plain below 3840 x 2160 and shared from there
+    assert list(pass_builds(dataclasses.replace(accel, width=3840, height=2160), RenderOptions())) == \
+        ["pass1", "pass2", "groups", "pass3"]
     shared = dataclasses.replace(accel, shadow_rays="shared")
     assert list(pass_builds(shared, RenderOptions())) == ["pass1", "pass2", "groups", "pass3"]
     assert list(pass_builds(shared, RenderOptions(precision="double"))) == ["pass1", "pass2", "bundle", "pass3"]

@@ -237,7 +237,7 @@ def test_a_table_interrupted_in_the_ceiling_writes_an_incomplete_file(tmp_path, 
 def test_builds_multiply_methods_and_label_the_choice():
     built = methods.with_builds(methods.parse_methods("classic,accel3"), ["fragment", "compute"], ["trig"])
     assert [m.label for m in built] == ["classic/fragment", "accel3/fragment", "classic/compute", "accel3/compute"]
-    assert {m.build for m in built} == {("fragment", "trig", "shared"), ("compute", "trig", "shared")}   # the default
+    assert {m.build for m in built} == {("fragment", "trig", "auto"), ("compute", "trig", "auto")}   # the default
     both = methods.with_builds(methods.parse_methods("accel3"), ["compute"], ["auto"], ["plain", "shared"])
     assert [m.label for m in both] == ["accel3/plain", "accel3/shared"]
     assert main(["bench", "--passes", "vertex", "--out", "x.json"]) == 2
@@ -460,8 +460,7 @@ def test_a_frame_counts_the_iterations_of_its_evaluations(gl_context):
     counting.render(s)
     plain.render(s)
     f, g = counting.read(), plain.read()
-    # the groups' pass: shared shadow rays, the default
-    assert set(f.de_iterations) == set(f.de_evaluations) == {"pass1", "pass2", "groups", "pass3"}
+    assert set(f.de_iterations) == set(f.de_evaluations) == {"pass1", "pass2", "pass3"}
     for k, n in f.de_evaluations.items():
         assert 0 < f.de_iterations[k] <= n * s.params.iterations
     assert f.de_iterations["pass2"] > f.de_evaluations["pass2"] / 4    # most evaluations near the bulb iterate

@@ -15,7 +15,7 @@ def test_the_flight_measurement_keeps_each_frame_and_a_summary(gl_context):
     scene = out["scenes"]["front"]
     frames = scene["frames"]
     assert len(frames) == 40 and frames[0]["scale"] == 1.0 and frames[0]["size"] == [64, 36]
-    assert all(set(f["passes_ms"]) == {"pass1", "pass2", "groups", "pass3"} and f["upscale_ms"] >= 0 for f in frames)
+    assert all(set(f["passes_ms"]) == {"pass1", "pass2", "pass3"} and f["upscale_ms"] >= 0 for f in frames)
     assert all(0 < f["camera_de"] < frames[0]["camera_de"] for f in frames[1:])   # flying at the bulb
     assert min(f["scale"] for f in frames) < 0.5                   # llvmpipe is far from 1 ms a frame
     streak = 0                                                     # the controller acts on slow frames

@@ -6,7 +6,6 @@ import json
 
 import pytest
 
-from app.measure.bench.methods import SHIPPED_SHADOW_RAYS
 
 from app.measure.bench import targets
 from app.measure.bench.targets import TARGETS, check
@@ -18,7 +17,7 @@ SCENES = ("front", "broccolis", "cave", "back")
 
 def table_row(scene, method, ms, de, look=DEFAULT_LOOK, shadows=True, **kw):
     return {"scene": scene, "look": look, "shadows": shadows, "method": method, "passes": "compute", "de": "auto",
-            "shadow_rays": SHIPPED_SHADOW_RAYS, "total_ms": {"median": ms, "n": 10 if ms else 0}, "de_per_pixel": {"total": de},
+            "shadow_rays": targets.shipped_rays(3840, 2160), "total_ms": {"median": ms, "n": 10 if ms else 0}, "de_per_pixel": {"total": de},
             **kw}
 
 

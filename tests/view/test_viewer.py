@@ -138,7 +138,7 @@ def test_first_frame_is_the_render_command_image_and_the_title_reports(open_view
     title = glfw.get_window_title(viewer.window)
     assert title == viewer.title
     assert re.search(r"\d+\.\d fps", title)
-    assert re.search(r"pass1 \d+\.\d\d pass2 \d+\.\d\d groups \d+\.\d\d pass3 \d+\.\d\d ms", title)
+    assert re.search(r"pass1 \d+\.\d\d pass2 \d+\.\d\d pass3 \d+\.\d\d ms", title)
     assert "accel 3x3" in title and "shadows on" in title
     shown_de = float(re.search(r"DE (\S+)", title).group(1))
     assert shown_de == pytest.approx(de(load_scene("front").camera.eye), rel=1e-3)

@@ -14,7 +14,8 @@ import dataclasses
 
 from app.measure.bench.markdown import fnum
 from app.measure.bench.measure import de_per_pixel
-from app.measure.bench.methods import SHADOW_RAYS, configure, look_label, parse_methods, with_looks
+from app.measure.bench.methods import configure, look_label, parse_methods, with_looks
+from app.model.shading import SHADOW_RAY_KINDS
 from app.gpu.renderer import Renderer
 from app.model.params import load_scene
 from app.progress import Steps
@@ -32,7 +33,7 @@ def measure_counts(ctx, m, out: dict) -> None:
     scenes = with_looks([load_scene(n) for n in m.scenes], list(m.looks) if m.looks else None)
     renderer = Renderer(ctx, width, height, count_de_evaluations=True)
     runs = [(s, shadows, method, kind) for s in scenes for shadows in shadow_modes for method in methods
-            for kind in (SHADOW_RAYS if shadows else SHADOW_RAYS[:1])]
+            for kind in (SHADOW_RAY_KINDS if shadows else SHADOW_RAY_KINDS[:1])]
     progress = Steps(len(runs), m.name)
     rows = []
     out.setdefault("device", describe(ctx))

@@ -42,8 +42,9 @@ class Method:
 
 
 #: how light 1's shadow rays can march in a bench row (the scene's shadow_rays, app/model/shading.py): each
-#: ray on its own (plain; double builds march shadow bundles, app/gpu/pass_programs.py marches_bundles) or
-#: shared by a group of pixels' leader (shaders/shadow_groups.comp)
+#: ray on its own (plain; double builds march shadow bundles, app/gpu/pass_programs.py marches_bundles),
+#: shared by a group of pixels' leader (shaders/shadow_groups.comp), or auto (one of them by frame size;
+#: a row records the one it ran)
 SHADOW_RAYS = shading.SHADOW_RAYS
 
 #: the shadow rays that scenes march by default

@@ -119,6 +119,18 @@ TABLE_4K_SHADOW_RAYS = Measurement(
     "4k-shadow-rays", "3840 x 2160 with shadows: accel3, default look, four scenes, plain and shared shadow rays "
     "side by side (time per pass, DE/px)", methods=("accel3",), size=FOUR_K, shadows="on",
     looks=(DEFAULT_LOOK,), shadow_rays=("plain", "shared"), flip=False, cap_s=60)
+
+
+def shadow_rays_at(width: int, height: int) -> Measurement:
+    """Plain and shared shadow rays side by side at a smaller frame size than 4k-shadow-rays': where
+    `auto` (app/model/shading.py SHARED_FROM_PIXELS) should pick plain rays."""
+    return dataclasses.replace(TABLE_4K_SHADOW_RAYS, name=f"shadow-rays-{height}p", size=(width, height),
+                               what=f"{width} x {height} with shadows: accel3, default look, four scenes, plain and "
+                                    "shared shadow rays side by side (below 3840 x 2160, where auto picks plain)",
+                               cap_s=40)
+
+
+SHADOW_RAYS_BY_SIZE = tuple(shadow_rays_at(w, h) for w, h in ((960, 960), (1920, 1080), (2560, 1440)))
 TABLE_4K_NO_SHADOWS = Measurement(
     "4k-no-shadows", "3840 x 2160 without shadows: accel3, default look, four scenes (beside the 4k measurement, "
     "what the frame costs without light 1's shadow rays)", methods=("accel3",), size=FOUR_K, shadows="off",
@@ -209,6 +221,8 @@ SUITES = {s.name: s for s in (
     Suite("refine", "`--refine-hits` at the defaults: accel3 against classic (FLIP) at 960 x 960, and its cost at "
                     "3840 x 2160", (DEFAULTS_960_REFINED, TABLE_4K_REFINED)),
     Suite("skips", "each skip timed with and without it", (SKIPS,)),
+    Suite("shadow-rays-by-size", "plain and shared shadow rays side by side at 960 x 960, 1920 x 1080, 2560 x 1440 "
+                                 "and 3840 x 2160 (where auto switches)", (*SHADOW_RAYS_BY_SIZE, TABLE_4K_SHADOW_RAYS)),
     Suite("deep-zoom", "zoom-6, -9 and -12 at 3840 x 2160 in double with shadows", (DEEP_ZOOM,)),
     Suite("flight", "the viewer's flight at 1920 x 1080, and `animate` of bench/flight.json to PNG frames and "
                     "to mp4", (FLIGHT, ANIMATE)),
@@ -227,7 +241,7 @@ SUITES = {s.name: s for s in (
                       "and thesis look, and the ceiling", (TABLE_4K, CEILING)),
     Suite("gpu", f"every GPU measurement, in priority order, within {GPU_BUDGET_S:.0f} s (all but "
                  f"the GPU-independent counts and antialiasing error)",
-          (TABLE_4K, TABLE_4K_SHADOW_RAYS, CEILING, DE_ACCURACY, TABLE_4K_NO_SHADOWS, TABLE_960, DEFAULTS_960, DEEP_ZOOM, DEFAULTS_960_REFINED,
+          (TABLE_4K, TABLE_4K_SHADOW_RAYS, CEILING, DE_ACCURACY, TABLE_4K_NO_SHADOWS, *SHADOW_RAYS_BY_SIZE, TABLE_960, DEFAULTS_960, DEEP_ZOOM, DEFAULTS_960_REFINED,
            TABLE_4K_REFINED, ANIMATE, POSTER, FLIGHT,
            SKIPS, LOCKSTEP, SWEEP, FEATURES, STILL, MESH_1024, MESH_2048), budget_s=GPU_BUDGET_S),
 )}

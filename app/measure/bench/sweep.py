@@ -12,6 +12,7 @@ import numpy as np
 from app.measure.bench.markdown import fnum
 from app.measure.bench.measure import Bench, de_per_pixel
 from app.measure.bench.methods import Method, configure, look_label, reference_scene
+from app.model import shading
 from app.model.params import PARAMETERS, Scene
 
 
@@ -64,7 +65,7 @@ def run_sweep(bench: Bench, scenes: list[Scene], methods: list[Method], shadows:
                           **{**params, "alpha": st["alpha"], "steps": st["steps"], "iterations": st["iterations"]})
             result, frame = bench.measure(s, build=m.build)     # the method's passes, DE, shadow rays
             configs.append({"scene": scene.name, "look": look_label(s), "shadows": shadows, **st,
-                            "passes": m.passes, "de": m.de, "shadow_rays": m.shadow_rays,
+                            "passes": m.passes, "de": m.de, "shadow_rays": shading.shadow_rays_of(s),
                             "params": dataclasses.asdict(s.params),
                             **result, "error_vs_reference": bench.compare(frame, s, ref, ref_scene)})
             bench.progress.step(f"{scene.name} {_setting_label(st)}: {fnum(result['ms']['median'])} ms")

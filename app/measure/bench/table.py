@@ -49,7 +49,7 @@ def run_table(bench: Bench, scenes: list[Scene], methods: list[Method], shadow_m
                 result, frame = bench.measure(s, build=m.build)
                 row = {"scene": scene.name, "look": look_label(s), "shadows": shadows, "method": m.label,
                        "passes": m.passes, "de": m.de,
-                       "shadow_rays": shadow_rays_run(m.shadow_rays, result.get("precision", "float")),
+                       "shadow_rays": shadow_rays_run(shading.shadow_rays_of(s), result.get("precision", "float")),
                        "ao": s.ao, "exhausted": s.exhausted,
                        "refine_hits": s.refine_hits, "pixels": bench.width * bench.height,
                        "params": dataclasses.asdict(s.params),

@@ -18,9 +18,11 @@ from pathlib import Path
 from app.measure.bench.methods import SHIPPED_SHADOW_RAYS
 from app.measure.bench.child_commands import peak_memory_mib
 from app.measure.bench.results_folder import MANIFEST
-from app.measure.bench.suites import SCENES, ZOOMS
+from app.measure.bench.suites import FOUR_K, SCENES, ZOOMS
 from app.errors import UserError
+from app.model import shading
 from app.model.look import DEFAULT_LOOK
+from app.model.params import Scene
 
 CHECK_FILE = "targets.md"
 
@@ -154,7 +156,12 @@ ISSUE_27 = "issue 27"
 REUSE_K = "0.5"
 CEILING_WHEN_SET = 163e9   # the probe's saturated iterations per second on an H100 when issue 26 was filed
 
-_SHIPPED_4K = (("scene", SCENES), ("method", "accel3"), ("look", DEFAULT_LOOK), ("shadow_rays", SHIPPED_SHADOW_RAYS))
+def shipped_rays(width: int, height: int) -> str:
+    """The shadow rays the shipped default marches in a frame of this size (a row records the one it ran)."""
+    return shading.shadow_rays_of(Scene(width=width, height=height, shadow_rays=SHIPPED_SHADOW_RAYS))
+
+
+_SHIPPED_4K = (("scene", SCENES), ("method", "accel3"), ("look", DEFAULT_LOOK), ("shadow_rays", shipped_rays(*FOUR_K)))
 _THESIS_960 = (("scene", SCENES), ("look", "thesis"), ("passes", "compute"))
 
 TARGETS = (
@@ -172,11 +179,11 @@ TARGETS = (
     Target("counts", "counts-960", "shadow_de_vs_plain", 0.5, "<=", "shadow DE evaluations per pixel of the shipped "
            "shadow rays, 0.5x plain shadow rays', single frame, accel3, default look, every scene", ISSUE_26,
            (("scene", SCENES), ("method", "accel3"), ("look", DEFAULT_LOOK), ("shadows", True),
-            ("shadow_rays", SHIPPED_SHADOW_RAYS))),
+            ("shadow_rays", shipped_rays(960, 960)))),
     Target("counts", "counts-4k", "shadow_de_vs_plain", 0.5, "<=", "shadow DE evaluations per pixel of the shipped "
            "shadow rays at 3840 x 2160, 0.5x plain shadow rays', single frame, accel3, default look, every scene",
            ISSUE_26, (("scene", SCENES), ("method", "accel3"), ("look", DEFAULT_LOOK), ("shadows", True),
-                      ("shadow_rays", SHIPPED_SHADOW_RAYS))),
+                      ("shadow_rays", shipped_rays(*FOUR_K)))),
     Target("counts", "shadow-reuse", "reuse_floor", 0.2, "<=", "shadow DE evaluations per frame in a flight with "
            "the light fixed, 0.2x plain shadow rays': the floor of any certified reuse of cached rays half a pixel "
            "footprint away, the default look's penumbra known to 1/255 (met: not ruled out; missed: out of reach), "
