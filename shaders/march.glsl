@@ -70,9 +70,8 @@ const int MARCH_SKIPS = 4;       // jumps over parts of the ray known clear (sha
 const int MARCH_COVER = 8;       // records the parts its DE balls prove clear for nearby rays (shadow groups)
 
 // MARCH_SKIPS takes up to this many parts, MARCH_COVER records up to this many; PartVector has a
-// component per part. Two: a shadow bundle's fine and coarse part; for the shadow groups a third and
-// a fourth part saved 1-4 % of the shadow DE evaluations at 3840 x 2160 (llvmpipe) and cost
-// registers in every shadow ray's loop.
+// component per part. Two: a shadow bundle's fine and coarse part, and for the shadow groups more
+// parts save little and cost registers in every shadow ray's loop (docs/what-we-tried.md).
 #define MARCH_PARTS 2
 #define PartVector vec2
 

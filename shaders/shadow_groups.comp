@@ -8,9 +8,10 @@
 // direction lies within `turn` of the leader's. The other pixels of the group are its followers where
 // their rays are that near, which pass 3 (shade.glsl shadowCalc) checks, ray by ray, before it skips
 // the parts: their normals, and so their rays' origins, are pass 3's. So this pass reads only the
-// leader's pixel (a pass that also read the followers' took 0.13-0.16 ms at 3840 x 2160 on an H100
-// before any march: docs/rendering/shadows.md). Pass 3 takes the leader's shadow as it is; where the
-// leader was blocked a follower first evaluates its own ray once at the leader's blocking distance.
+// leader's pixel: one invocation per group has few threads to hide its reads with, and reading the
+// followers too cost more than the leader's march (docs/what-we-tried.md). Pass 3 takes the leader's
+// shadow as it is; where the leader was blocked a follower first evaluates its own ray once at the
+// leader's blocking distance.
 
 #include "camera.glsl"
 #include "fractal.glsl"
@@ -29,9 +30,9 @@ uniform ivec2 uTileOrigin;   // first group of the dispatch
 uniform ivec2 uTileEnd;      // one past its last
 
 // The leader's balls are shrunk for rays whose origins lie within FOLLOWER_OFFSET pixel footprints
-// of its own (at its distance t): in 3 x 3 groups at 3840 x 2160 that holds for the median follower at
-// about 2.2 footprints, and for 75 % of them at 2.8-3.8 (front and cave, llvmpipe); a follower further
-// off marches on its own (pass 3 checks).
+// of its own (at its distance t), which holds for most followers of a 3 x 3 group and keeps the
+// shrink small (docs/rendering/shadows.md, "Shared shadow rays"); a follower further off marches on
+// its own (pass 3 checks).
 #define FOLLOWER_OFFSET 4.0
 // Float directions put a ray's point up to a few ulps of its distance off the exact line.
 #define DIRECTION_EPSILON 1e-6

@@ -36,10 +36,9 @@ AO_MODES = ("steps", "de", "none")
 SHADOW_RAY_KINDS = ("plain", "shared")
 SHADOW_RAYS = ("auto",) + SHADOW_RAY_KINDS
 DEFAULT_SHADOW_RAYS = "auto"
-#: auto's threshold: on one H100 shared rays took 3840 x 2160 frames of cave 0.87x and broccolis 0.98x
-#: plain rays' time (front and back 1.13x), and every smaller frame measured (960 x 960, 1920 x 1080,
-#: 2560 x 1440: 0.97-1.22x) longer, where the leaders' pass has too few rays to fill the GPU
-#: (docs/rendering/shadows.md, "Shared shadow rays")
+#: auto's threshold: the frame size from which shared rays were measured to shorten the slowest scene's
+#: frame; in smaller frames the leaders' pass has too few rays to fill the GPU (docs/rendering/shadows.md,
+#: "Shared shadow rays"; the shadow-rays-by-size suite measures it)
 SHARED_FROM_PIXELS = 3840 * 2160
 EXHAUSTED_RULES = ("miss", "best")
 #: steps: the DE term costs ~5 more DE evaluations per pixel and leaves accel-vs-classic FLIP as it is
