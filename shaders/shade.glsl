@@ -1,7 +1,7 @@
 // Shading (sections 5.2, 5.3): 4-tap gradient normal, three point lights of which light 0
 // casts a hard shadow (SHADOWS), an ambient-occlusion factor (Eq. 5.2; ao.glsl picks the term).
 // Requires: march.glsl, soft_shadow.glsl, ambientOcclusion (ao.glsl included before this file: its
-// AO_ZERO_AT_MAX_STEPS turns on the black-pixel skip below). Hit points are real (precision.glsl);
+// paintedBlack gives the black-pixel skip below). Hit points are real (precision.glsl);
 // colours are float.
 
 #include "shadow_hint.glsl"
@@ -53,11 +53,7 @@ vec3 background(vec3 dir) {
 
 // p = the hit point at ray parameter t, centreDE = DE(p) from pass 2, hint as in shadowCalc.
 vec3 shadeHit(real3 p, vec3 viewDir, float t, int steps, float centreDE, ShadowHint hint) {
-#if defined(AO_ZERO_AT_MAX_STEPS) && !defined(DISABLE_BLACK_SKIP)
-    // a view ray that used every step gets AO 0: the pixel is black whatever its normal and its
-    // shadow, so neither is computed (DISABLE_BLACK_SKIP, benchmarks only, computes them anyway)
-    if (steps >= uMaxSteps) return vec3(0.0);
-#endif
+    if (paintedBlack(steps)) return vec3(0.0);   // ao.glsl: neither normal nor shadow is computed
     vec3 normal = calculateNormal(p, t, viewDir, centreDE);
     float light[3];
     for (int k = 0; k < 3; k++) {

@@ -38,7 +38,7 @@ uniform ivec2 uTileEnd;      // one past its last
 #define DIRECTION_EPSILON 1e-6
 
 // The leader of a group: its centre pixel, or where the centre's ray missed (or pass 3 paints it
-// black, AO_ZERO_AT_MAX_STEPS) the first pixel that hit; -1 where none did. p, t, normal: its hit
+// black) the first pixel that hit; -1 where none did. p, t, normal: its hit
 // point, distance and shading normal, as pass 3 (shade_pixel.glsl, shade.glsl) computes them, to the bit.
 int groupLeader(ivec2 group, out real3 p, out float t, out vec3 normal) {
     const int centre = GROUP_PIXELS / 2;   // the middle pixel of an odd group
@@ -50,10 +50,7 @@ int groupLeader(ivec2 group, out real3 p, out float t, out vec3 normal) {
         ivec2 pixel = SHADOW_GROUP * group + ivec2(i % SHADOW_GROUP, i / SHADOW_GROUP);
         if (any(greaterThanEqual(pixel, uImageSize))) continue;
         vec4 m = texelFetch(uMarch, texelOfPixel(pixel), 0);
-#if defined(AO_ZERO_AT_MAX_STEPS) && !defined(DISABLE_BLACK_SKIP)
-        if (int(m.y) >= uMaxSteps) continue;
-#endif
-        if (!(m.z > 0.5)) continue;
+        if (!(m.z > 0.5) || paintedBlack(int(m.y))) continue;   // ao.glsl
         vec3 dir = rayDirection(imagePlane(vec2(pixel) + 0.5));
         p = uEye + m.x * dir;
         t = m.x;
