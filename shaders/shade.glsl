@@ -32,16 +32,14 @@ float shadowCalc(real3 p, vec3 normal, float hitThreshold, ShadowHint hint) {
     bool near = hint.near.w < 0.0 || (distance(vec3(ray.origin), hint.near.xyz) <= hint.near.w
                                       && distance(ray.dir, hint.nearDir.xyz) <= hint.nearDir.w);
     if (near) {
-        h.skipStart = hint.start;
-        h.skipStop = hint.stop;
+        // the bundles' parts in this ray's own parameter (the ray from origin along dir is the
+        // bundles' line from p to the light, moved by origin - p), past tEnd where clear to the end;
+        // a group's are in it already
+        float scale = hint.alongTheWay ? ray.lightDistance : 1.0;
+        h.skipStart = hint.start * scale;
+        h.skipStop = hint.stop * scale;
+        if (hint.alongTheWay) h.skipStop = mix(h.skipStop, PartVector(ray.tEnd + 1.0), greaterThanEqual(hint.stop, PartVector(1.0)));
         h.skipRatio = hint.ratio;
-    }
-    if (hint.alongTheWay) {
-        // the bundles' parts of this ray in its own parameter (the ray from origin along dir is the
-        // bundles' line from p to the light, moved by origin - p); past tEnd where clear to the end
-        h.skipStart = hint.start * ray.lightDistance;
-        h.skipStop = mix(hint.stop * ray.lightDistance, PartVector(ray.tEnd + 1.0),
-                         greaterThanEqual(hint.stop, PartVector(1.0)));
     }
     float tStop;
     return shadowLight(ray, SHADOW_HOOKS, h, tStop);   // shadow_ray.glsl
