@@ -35,8 +35,8 @@ def de_per_pixel(counts: dict[str, int], width: int, height: int) -> dict:
     return out
 
 
-#: a build's (passes, DE, shadow rays) where it names fewer
-BUILD_DEFAULTS = ("compute", "auto", "plain")
+#: a build's (passes, DE) where it names fewer (its shadow rays are the scene's, not the renderer's)
+BUILD_DEFAULTS = ("compute", "auto")
 
 
 class Bench:
@@ -59,14 +59,13 @@ class Bench:
 
     def renderer(self, counting: bool = False, define: str | None = None, build: tuple = ("compute", "auto")):
         """build: (passes, de[, shadow_rays]), as Method.build gives it; one renderer per distinct
-        build (the COUNT_DE_EVALUATIONS skip is the counting build). The shadow rays are the scene's
-        (configure sets them from the method), so they change no program the renderer shares."""
+        (passes, de) build (the COUNT_DE_EVALUATIONS skip is the counting build). The shadow rays are
+        the scene's (configure sets them from the method): both kinds render with one renderer."""
         if define == "COUNT_DE_EVALUATIONS":
             counting, define = True, None
-        build = tuple(build) + BUILD_DEFAULTS[len(build):]
-        key = (counting, define, build)
+        passes, de = (tuple(build) + BUILD_DEFAULTS[len(build):])[:2]
+        key = (counting, define, passes, de)
         if key not in self._renderers:
-            passes, de = build[:2]
             self._renderers[key] = self._Renderer(self.ctx, self.width, self.height, count_de_evaluations=counting,
                                                   extra_defines={define: True} if define else {},
                                                   passes=passes, de=de)
