@@ -1,7 +1,7 @@
 """Light 1's shadow, as the renderer draws it, against an independent float64 march to the light
 (app/reference/shadow.py): at the four benchmark views and at two views of no built-in scene, in the
 thesis look (a hard shadow) and the default look (a soft one, 0 exactly where the hard shadow is),
-with plain and with shared shadow rays (the scene's shadow_rays, app/model/shading.py).
+with plain and with shared shadow rays (the scene's shadow_rays, app/model/shading.py: SHADOW_RAY_KINDS).
 
 The renderer's shadow of a pixel is read from two renders with lights 2 and 3 black, shadows on and
 off: their ratio is the shadow factor (the AO and the colour are the same in both). The compared
@@ -17,7 +17,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from app.model.shading import SHADOW_RAYS
+from app.model.shading import SHADOW_RAY_KINDS
 from app.model import camera as cam
 from app.model.look import LOOKS
 from app.model.params import Camera, Light
@@ -48,16 +48,24 @@ def light_one_only(scene):
     return dataclasses.replace(scene, lights=[scene.lights[0], *dark])
 
 
-@pytest.mark.parametrize("shadow_rays", SHADOW_RAYS)
-@pytest.mark.parametrize("look", ["thesis", "artist"])
-@pytest.mark.parametrize("name,scene", list(views()), ids=[n for n, _ in views()])
-def test_shadow_agrees_with_a_float64_march_to_the_light(ctx, name, scene, look, shadow_rays):
-    scene = dataclasses.replace(light_one_only(scene), look=LOOKS[look])
+def shadow_factors(ctx, scene, shadow_rays):
+    """Light 1's shadow per pixel (the ratio of renders with shadows on and off, lights 2 and 3
+    black), the mask of the hit pixels that face light 1, and the frame without shadows."""
+    scene = light_one_only(scene)
     off = render(ctx, dataclasses.replace(scene, shadows=False))
     on = render(ctx, dataclasses.replace(scene, shadows=True, shadow_rays=shadow_rays))
     unshadowed = off.color[..., :3].sum(-1)
     facing = off.hit & (unshadowed > 0)
-    factor = (on.color[..., :3].sum(-1) / np.where(facing, unshadowed, 1.0))[facing]
+    return on.color[..., :3].sum(-1) / np.where(facing, unshadowed, 1.0), facing, off
+
+
+@pytest.mark.parametrize("shadow_rays", SHADOW_RAY_KINDS)
+@pytest.mark.parametrize("look", ["thesis", "artist"])
+@pytest.mark.parametrize("name,scene", list(views()), ids=[n for n, _ in views()])
+def test_shadow_agrees_with_a_float64_march_to_the_light(ctx, name, scene, look, shadow_rays):
+    scene = dataclasses.replace(scene, look=LOOKS[look])
+    factor, facing, off = shadow_factors(ctx, scene, shadow_rays)
+    factor = factor[facing]
     lit = factor > 0.5 if look == "thesis" else factor > 0.0
 
     c, p = scene.camera, scene.params

@@ -13,7 +13,6 @@ clear for every ray near it; pass 3 marches the other rays with those parts skip
 """
 
 import dataclasses
-import math
 
 import numpy as np
 import pytest
@@ -22,7 +21,7 @@ from app.gpu.pass_programs import SHADOW_GROUP
 from app.gpu.renderer import Renderer
 from app.model.look import LOOKS
 from app.reference.march import reference_de
-from tests.gpu.test_shadow_accuracy import OTHER_VIEWS, light_one_only
+from tests.gpu.test_shadow_accuracy import OTHER_VIEWS, shadow_factors
 from tests.helpers import render, small_scene
 
 SIZE = 128
@@ -38,17 +37,6 @@ def views(size=SIZE):
         yield name, small_scene("front", (size, size), camera=camera)
 
 
-def shadow_factors(ctx, scene, shadow_rays):
-    """Light 1's shadow per lit-facing hit pixel (the ratio of renders with shadows on and off, lights
-    2 and 3 black) and that mask."""
-    scene = light_one_only(scene)
-    off = render(ctx, dataclasses.replace(scene, shadows=False))
-    on = render(ctx, dataclasses.replace(scene, shadows=True, shadow_rays=shadow_rays))
-    unshadowed = off.color[..., :3].sum(-1)
-    facing = off.hit & (unshadowed > 0)
-    return on.color[..., :3].sum(-1) / np.where(facing, unshadowed, 1.0), facing
-
-
 def test_fragment_passes_share_shadow_rays_as_compute_ones_do(ctx):
     scene = dataclasses.replace(small_scene("cave", (96, 96)), look=LOOKS["artist"], shadow_rays="shared")
     frames = {passes: render(ctx, scene, passes=passes, count_de_evaluations=True)
@@ -62,8 +50,8 @@ def test_fragment_passes_share_shadow_rays_as_compute_ones_do(ctx):
 @pytest.mark.parametrize("name,scene", list(views()), ids=[n for n, _ in views()])
 def test_shared_shadows_agree_with_plain_ones(ctx, name, scene, look):
     scene = dataclasses.replace(scene, look=LOOKS[look])
-    plain, facing = shadow_factors(ctx, scene, "plain")
-    shared, _ = shadow_factors(ctx, scene, "shared")
+    plain, facing, _ = shadow_factors(ctx, scene, "plain")
+    shared, _, _ = shadow_factors(ctx, scene, "shared")
     plain, shared = plain[facing], shared[facing]
     assert facing.sum() > 1000
     if look == "thesis":   # a hard shadow
